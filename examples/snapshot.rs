@@ -3,8 +3,6 @@
 //!
 //! cargo run --release --example snapshot -- [OUT.csv]
 
-use std::io::BufWriter;
-
 use blastwave::integrate::Integrator;
 use blastwave::scene::presets::preset;
 use blastwave::simulation::{RunOptions, build};
@@ -15,20 +13,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     scene.name = "my-disc".into();
     scene.physics.integrator = Integrator::Kdk;
     scene.t_end = 0.5;
+    let exact = blastwave::reference::for_scene(&scene)?.ok_or("gas-ball-2d has an exact solution")?;
     let mut sim = build(&scene, &RunOptions::default())?;
-    while !sim.finished() {
-        sim.step()?;
-    }
-    let d = sim.diagnostics();
-    let mut w = BufWriter::new(std::fs::File::create(&out)?);
-    sim.write_snapshot(&mut w)?;
+    blastwave::driver::run_to_end(sim.as_mut())?;
+    let frame = sim.frame();
+    let d = frame.diagnostics;
+    let l1 = blastwave::reference::l1_density(exact.as_ref(), &frame);
+    blastwave::snapshot::write_file(std::path::Path::new(&out), &scene.name, &frame)?;
     println!(
         "{} particles, {} steps to t = {}; front radius {:.4}, L1 density error {:.3e}; snapshot in {out}",
         sim.len(),
         sim.steps(),
         sim.time(),
         d.front_radius,
-        d.l1_density.unwrap_or(f64::NAN)
+        l1.unwrap_or(f64::NAN)
     );
     Ok(())
 }

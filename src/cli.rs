@@ -1,7 +1,7 @@
 //! Command-line parsing and the run loop shared by `run` and `compare`.
 
 use std::fs::File;
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -10,10 +10,13 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use blastwave::driver::{self, Observer};
 use blastwave::error::Error;
+use blastwave::frame::Frame;
 use blastwave::neighbours::NeighbourMethod;
 use blastwave::scene::{Scene, presets};
 use blastwave::simulation::{RunOptions, Sim, build};
+use blastwave::snapshot;
 
 #[cfg(feature = "rerun")]
 use blastwave::record::{self, ColorBy, RecordOptions, Recorder, Sink};
@@ -268,9 +271,18 @@ fn resolve_scene(name: &str, c: &Common) -> anyhow::Result<Scene> {
     Ok(scene)
 }
 
-/// Opens the snapshot file now, so that an unwritable path is refused before the run.
-fn open_snapshot(path: &Path) -> anyhow::Result<File> {
-    File::create(path).map_err(|e| Error::input(format!("--snapshot {}: cannot write: {e}", path.display())).into())
+/// Checks now that the snapshot can be written, so that an unwritable path is refused before
+/// the run; nothing is created or truncated (the snapshot is written at the end, atomically).
+fn check_snapshot_path(path: &Path) -> anyhow::Result<PathBuf> {
+    let bad = |why: String| Error::input(format!("--snapshot {}: {why}", path.display()));
+    if path.is_dir() {
+        return Err(bad("is a directory".into()).into());
+    }
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let probe = dir.join(format!(".blastwave-probe-{}", std::process::id()));
+    File::create(&probe).map_err(|e| bad(format!("cannot write: {e}")))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(path.to_path_buf())
 }
 
 /// The snapshot path of scene `k` of `n` (in a comparison, the scene name is inserted).
@@ -302,14 +314,9 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         }
         scenes.push(s);
     }
-    let snapshots: Vec<Option<(PathBuf, File)>> = scenes
+    let snapshots: Vec<Option<PathBuf>> = scenes
         .iter()
-        .map(|s| {
-            c.snapshot.as_ref().map(|b| {
-                let p = snapshot_path(b, &s.name, scenes.len());
-                open_snapshot(&p).map(|f| (p, f))
-            })
-        })
+        .map(|s| c.snapshot.as_ref().map(|b| check_snapshot_path(&snapshot_path(b, &s.name, scenes.len()))))
         .map(Option::transpose)
         .collect::<anyhow::Result<_>>()?;
 
@@ -329,25 +336,27 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         ProgressDrawTarget::hidden()
     });
     let started = Instant::now();
-    let results: Vec<anyhow::Result<Summary>> = pool.install(|| {
-        std::thread::scope(|scope| {
-            let handles: Vec<_> = scenes
-                .iter()
-                .zip(snapshots)
-                .enumerate()
-                .map(|(k, (scene, snap))| {
-                    let bar = multi.add(progress_bar(scene, show_progress));
-                    let logger = output.scene_logger(k, scene, c);
-                    let opts = opts.clone();
-                    let pool_ref = &pool;
-                    scope.spawn(move || pool_ref.install(|| run_one(scene, &opts, logger, snap, &bar)))
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("a scene thread panicked"))))
-                .collect()
-        })
+    // Each scene runs on its own OS thread, which hands its work to the pool with `install` and
+    // waits outside it: no pool worker ever blocks, so `--threads N` means N computing workers
+    // (wrapping the scope itself in `install` parked one worker in `join`, computing with N - 1
+    // and hanging with one thread).
+    let results: Vec<anyhow::Result<Summary>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = scenes
+            .iter()
+            .zip(snapshots)
+            .enumerate()
+            .map(|(k, (scene, snap))| {
+                let bar = multi.add(progress_bar(scene, show_progress));
+                let logger = output.scene_logger(k, scene, c);
+                let opts = opts.clone();
+                let pool = &pool;
+                scope.spawn(move || pool.install(|| run_one(scene, &opts, logger?, snap, &bar)))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("a scene thread panicked"))))
+            .collect()
     });
     let wall = started.elapsed().as_secs_f64();
     output.finish();
@@ -411,46 +420,30 @@ fn run_one(
     scene: &Scene,
     opts: &RunOptions,
     mut logger: SceneLogger,
-    snapshot: Option<(PathBuf, File)>,
+    snapshot: Option<PathBuf>,
     bar: &ProgressBar,
 ) -> anyhow::Result<Summary> {
+    let exact = blastwave::reference::for_scene(scene)?;
     let mut sim = build(scene, opts)?;
     let e0 = sim.diagnostics().total;
-    let say = |notes: Vec<String>| {
-        for n in notes {
-            bar.suspend(|| eprintln!("{}: {n}", scene.name));
-        }
-    };
-    say(logger.log(sim.as_ref())?);
-    let result = loop {
-        if sim.finished() {
-            break Ok(());
-        }
-        if INTERRUPTED.load(Ordering::SeqCst) {
-            break Err(Error::Interrupted { step: sim.steps(), time: sim.time() });
-        }
-        if let Err(e) = sim.step() {
-            break Err(e);
-        }
-        if sim.steps().is_multiple_of(logger.every) || sim.finished() {
-            say(logger.log(sim.as_ref())?);
-        }
-        bar.set_position((sim.time() / scene.t_end * 1000.0) as u64);
-        bar.set_message(format!("step {} t = {:.4}", sim.steps(), sim.time()));
+    logger.say = Some((scene.name.clone(), bar.clone()));
+    let mut progress = Progress { bar, t_end: scene.t_end };
+    let result = {
+        let mut observers: [&mut dyn Observer; 2] = [&mut logger, &mut progress];
+        driver::run(sim.as_mut(), &mut observers, &|| INTERRUPTED.load(Ordering::SeqCst))
     };
     bar.finish_and_clear();
-    let d = sim.diagnostics();
+    let last = sim.frame();
     let snap_path = match snapshot {
-        Some((path, file)) if result.is_ok() || matches!(result, Err(Error::Interrupted { .. })) => {
-            let mut w = BufWriter::new(file);
-            sim.write_snapshot(&mut w)
-                .and_then(|_| w.flush())
+        Some(path) if result.is_ok() || matches!(result, Err(Error::Interrupted { .. })) => {
+            snapshot::write_file(&path, &scene.name, &last)
                 .with_context(|| format!("writing snapshot {}", path.display()))?;
             Some(path)
         }
         _ => None,
     };
     result.map_err(|e| anyhow::Error::new(e).context(format!("scene '{}'", scene.name)))?;
+    let d = last.diagnostics;
     Ok(Summary {
         name: scene.name.clone(),
         particles: sim.len(),
@@ -458,9 +451,23 @@ fn run_one(
         time: sim.time(),
         energy_rel: if e0 != 0.0 { (d.total - e0) / e0.abs() } else { 0.0 },
         front_radius: d.front_radius,
-        l1_density: d.l1_density,
+        l1_density: exact.as_deref().and_then(|e| blastwave::reference::l1_density(e, &last)),
         snapshot: snap_path,
     })
+}
+
+/// The progress bar as an observer of the run.
+struct Progress<'a> {
+    bar: &'a ProgressBar,
+    t_end: f64,
+}
+
+impl Observer for Progress<'_> {
+    fn observe(&mut self, sim: &dyn Sim, _frame: Option<&Frame>) -> blastwave::Result<()> {
+        self.bar.set_position((sim.time() / self.t_end * 1000.0) as u64);
+        self.bar.set_message(format!("step {} t = {:.4}", sim.steps(), sim.time()));
+        Ok(())
+    }
 }
 
 // ---- recording ---------------------------------------------------------------------------
@@ -477,24 +484,41 @@ struct Output {
     serving: bool,
 }
 
-/// The per-scene end of [`Output`].
+/// The per-scene end of [`Output`]: an observer that logs the frames it wants.
 struct SceneLogger {
+    #[cfg_attr(not(feature = "rerun"), allow(dead_code))]
     every: u64,
+    /// Where messages for the user (decimation, fallbacks) go, once each: the scene name and
+    /// the bar to print above.
+    say: Option<(String, ProgressBar)>,
     #[cfg(feature = "rerun")]
     rec: Option<record::SceneRecorder>,
 }
 
-impl SceneLogger {
-    /// Logs the current state; returns notices to show the user once (decimation, fallbacks).
-    fn log(&mut self, sim: &dyn Sim) -> anyhow::Result<Vec<String>> {
+impl Observer for SceneLogger {
+    fn wants_frame(&self, step: u64, last: bool) -> bool {
         #[cfg(feature = "rerun")]
-        if let Some(rec) = self.rec.as_mut() {
-            rec.log(&sim.frame())?;
-            return Ok(rec.take_notices());
+        if self.rec.is_some() {
+            return step.is_multiple_of(self.every) || last;
+        }
+        let _ = (step, last);
+        false
+    }
+
+    fn observe(&mut self, _sim: &dyn Sim, frame: Option<&Frame>) -> blastwave::Result<()> {
+        #[cfg(feature = "rerun")]
+        if let (Some(rec), Some(frame)) = (self.rec.as_mut(), frame) {
+            rec.log(frame).map_err(|e| Error::Io { context: "recording".into(), source: std::io::Error::other(e) })?;
+            for n in rec.take_notices() {
+                match &self.say {
+                    Some((name, bar)) => bar.suspend(|| eprintln!("{name}: {n}")),
+                    None => eprintln!("{n}"),
+                }
+            }
         }
         #[cfg(not(feature = "rerun"))]
-        let _ = sim;
-        Ok(Vec::new())
+        let _ = frame;
+        Ok(())
     }
 }
 
@@ -544,13 +568,16 @@ impl Output {
         Ok(Output { recorder, layout_file, serving: matches!(sink, Sink::Serve) })
     }
 
-    fn scene_logger(&self, _k: usize, scene: &Scene, c: &Common) -> SceneLogger {
-        let rec = self.recorder.is_enabled().then(|| {
-            let color_by = c.color_by.parse().unwrap_or(ColorBy::Density);
+    fn scene_logger(&self, _k: usize, scene: &Scene, c: &Common) -> anyhow::Result<SceneLogger> {
+        let rec = if self.recorder.is_enabled() {
+            let color_by = c.color_by.parse().unwrap_or(ColorBy::DENSITY);
             let options = RecordOptions { log_every: c.log_every, max_points: c.max_points, color_by };
-            self.recorder.scene(&scene.name, scene.dim, &scene.to_toml(), options)
-        });
-        SceneLogger { every: c.log_every, rec }
+            let exact = blastwave::reference::for_scene(scene)?;
+            Some(self.recorder.scene(&scene.name, scene.dim, &scene.to_toml(), options, exact))
+        } else {
+            None
+        };
+        Ok(SceneLogger { every: c.log_every, say: None, rec })
     }
 
     fn finish(&self) {
@@ -591,8 +618,8 @@ impl Output {
         }
         Ok(Output {})
     }
-    fn scene_logger(&self, _k: usize, _scene: &Scene, c: &Common) -> SceneLogger {
-        SceneLogger { every: c.log_every }
+    fn scene_logger(&self, _k: usize, _scene: &Scene, c: &Common) -> anyhow::Result<SceneLogger> {
+        Ok(SceneLogger { every: c.log_every, say: None })
     }
     fn finish(&self) {}
     fn report(self) {}

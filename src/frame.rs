@@ -1,7 +1,55 @@
-//! What an observer (the Rerun recorder, a test, an example) sees of one step: a self-contained,
-//! dimension-free copy of the particle state and the step's diagnostics.
+//! What an observer (the Rerun recorder, the snapshot writer, verify, a test, an example) sees of
+//! one step: a self-contained, dimension-free copy of the particle state and the step's
+//! diagnostics.
 //!
-//! The solver builds a [`Frame`] only on the steps that are logged, so a headless run pays nothing.
+//! The per-particle fields come from one table, [`FIELDS`] (as SWIFT's `hydro_io.h` lists a
+//! scheme's outputs): it names each field once, and feeds the frame's columns, the snapshot
+//! columns (DESIGN 9), `--color-by` and the fields shown on hover. A new field is one entry here
+//! and one line in the scheme that fills it.
+//!
+//! The solver builds a [`Frame`] only on the steps that are observed, so a headless run pays
+//! nothing.
+
+/// A per-particle field an observer can see.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FieldDef {
+    /// Name: the snapshot column, the `--color-by` value, the hover label.
+    pub name: &'static str,
+    /// What it is, with its units (simulation units unless the scene declares physical ones).
+    pub description: &'static str,
+    /// Whether it is a snapshot column (DESIGN 9 fixes which: density, pressure, h and u).
+    pub in_snapshot: bool,
+}
+
+/// Mass density rho (mass / length^d).
+pub const DENSITY: FieldDef =
+    FieldDef { name: "density", description: "mass density rho (mass / length^d)", in_snapshot: true };
+/// Pressure P (mass / (length^(d-2) time^2); density x velocity^2).
+pub const PRESSURE: FieldDef =
+    FieldDef { name: "pressure", description: "pressure P (density x velocity^2)", in_snapshot: true };
+/// Smoothing length h (length).
+pub const H: FieldDef = FieldDef { name: "h", description: "smoothing length h (length)", in_snapshot: true };
+/// Speed |v| (length / time).
+pub const SPEED: FieldDef = FieldDef { name: "speed", description: "speed |v| (length / time)", in_snapshot: false };
+/// Internal energy per unit mass u (velocity^2), where the scene integrates it.
+pub const U: FieldDef =
+    FieldDef { name: "u", description: "internal energy per unit mass u (velocity^2)", in_snapshot: true };
+/// Artificial-viscosity coefficient alpha (dimensionless), where a switch evolves it.
+pub const ALPHA: FieldDef =
+    FieldDef { name: "alpha", description: "artificial-viscosity alpha (dimensionless)", in_snapshot: false };
+
+/// Every field a scene can have, in the order of the snapshot columns and the hover list.
+pub const FIELDS: &[FieldDef] = &[DENSITY, PRESSURE, H, SPEED, U, ALPHA];
+
+/// The field called `name`.
+pub fn field(name: &str) -> Option<FieldDef> {
+    FIELDS.iter().copied().find(|f| f.name == name)
+}
+
+/// The names of every field, `a|b|c` (for messages).
+pub fn field_names() -> String {
+    FIELDS.iter().map(|f| f.name).collect::<Vec<_>>().join("|")
+}
 
 /// Conservation and extent diagnostics of one step (simulation units throughout).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
@@ -34,49 +82,83 @@ pub struct Diagnostics {
     pub neighbours_mean: f64,
     /// Radius about the centre of mass that encloses 99% of the mass.
     pub front_radius: f64,
-    /// L1 density error against the exact solution, where the scene has one (DESIGN 6 norm).
-    pub l1_density: Option<f64>,
 }
 
-/// Per-particle fields, one value a particle, in particle order.
+/// The values of one field, one a particle, in particle order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// Which field.
+    pub field: FieldDef,
+    /// Its values.
+    pub values: Vec<f64>,
+}
+
+/// One observed step of one scene.
 #[derive(Debug, Clone, Default)]
-pub struct Fields {
-    /// Mass density rho.
-    pub density: Vec<f64>,
-    /// Pressure P.
-    pub pressure: Vec<f64>,
-    /// Smoothing length h.
-    pub h: Vec<f64>,
-    /// |v|.
-    pub speed: Vec<f64>,
-    /// Internal energy per unit mass, only where the scene integrates it.
-    pub u: Option<Vec<f64>>,
-}
-
-/// A density profile: particles as (r, rho) and, where known, the exact curve.
-#[derive(Debug, Clone, Default)]
-pub struct Profile {
-    /// Particle radius from the centre (1D: signed x).
-    pub r: Vec<f64>,
-    /// Particle density.
-    pub rho: Vec<f64>,
-    /// Exact solution sample points (sorted by r).
-    pub exact_r: Vec<f64>,
-    /// Exact density at `exact_r`.
-    pub exact_rho: Vec<f64>,
-}
-
-/// One logged step of one scene.
-#[derive(Debug, Clone)]
 pub struct Frame {
     /// Dimension of the scene (1, 2 or 3).
     pub dim: usize,
+    /// Particle identities (index at creation), in particle order.
+    pub ids: Vec<u32>,
     /// Particle positions; components past `dim` are zero.
     pub positions: Vec<[f64; 3]>,
-    /// Fields logged with the points.
-    pub fields: Fields,
+    /// Particle velocities; components past `dim` are zero.
+    pub velocities: Vec<[f64; 3]>,
+    /// Particle masses.
+    pub masses: Vec<f64>,
+    /// The fields the scene has, in [`FIELDS`] order.
+    pub columns: Vec<Column>,
     /// Diagnostics of the step.
     pub diagnostics: Diagnostics,
-    /// Density profile where the scene has an exact solution.
-    pub profile: Option<Profile>,
+}
+
+impl Frame {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+    /// The values of the field called `name`, if the scene has it.
+    pub fn values(&self, name: &str) -> Option<&[f64]> {
+        self.columns.iter().find(|c| c.field.name == name).map(|c| c.values.as_slice())
+    }
+    /// Densities (every scene has them; empty for a frame without columns).
+    pub fn density(&self) -> &[f64] {
+        self.values(DENSITY.name).unwrap_or(&[])
+    }
+    /// Smoothing lengths (every scene has them; empty for a frame without columns).
+    pub fn h(&self) -> &[f64] {
+        self.values(H.name).unwrap_or(&[])
+    }
+    /// Simulation time.
+    pub fn time(&self) -> f64 {
+        self.diagnostics.time
+    }
+    /// Step number.
+    pub fn step(&self) -> u64 {
+        self.diagnostics.step
+    }
+    /// The coordinate exact solutions depend on: signed x in 1D, |r| about the origin otherwise.
+    pub fn coordinate(&self, i: usize) -> f64 {
+        let p = self.positions[i];
+        if self.dim == 1 { p[0] } else { (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn field_names_are_unique_and_the_snapshot_ones_are_the_contract() {
+        let mut names: Vec<&str> = FIELDS.iter().map(|f| f.name).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), FIELDS.len());
+        let snap: Vec<&str> = FIELDS.iter().filter(|f| f.in_snapshot).map(|f| f.name).collect();
+        assert_eq!(snap, ["density", "pressure", "h", "u"]);
+    }
 }

@@ -9,15 +9,15 @@
 //! use blastwave::{scene::presets, simulation::{build, RunOptions}};
 //! let scene = presets::preset("gas-ball-2d").expect("a preset");
 //! let mut sim = build(&scene, &RunOptions::default())?;
-//! while !sim.finished() {
-//!     sim.step()?;
-//! }
+//! blastwave::driver::run_to_end(sim.as_mut())?;
 //! println!("front radius {}", sim.diagnostics().front_radius);
 //! # Ok::<(), blastwave::error::Error>(())
 //! ```
 
 pub mod bench;
+pub mod cputime;
 pub mod diagnostics;
+pub mod driver;
 pub mod error;
 pub mod exact;
 pub mod frame;

@@ -9,14 +9,13 @@ use rayon::prelude::*;
 
 use crate::diagnostics;
 use crate::error::{Error, Result};
-use crate::frame::{Diagnostics, Fields, Frame, Profile};
+use crate::frame::{self, Column, Diagnostics, Frame};
 use crate::hsolve;
 use crate::integrate::{self, Integrator};
 use crate::kernel::{CubicSpline, Kernel, KernelKind, WendlandC2, WendlandC4};
 use crate::neighbours::{self, NeighbourList, NeighbourMethod};
 use crate::particles::Particles;
 use crate::physics::{ForceForm, HMethod, Physics, Switch, Viscosity, density, force, viscosity};
-use crate::reference::Reference;
 use crate::scene::{Scene, generate};
 use crate::space::{DVec2, DVec3, V1, Vector};
 
@@ -43,8 +42,6 @@ pub const DT_FLOOR_FRACTION: f64 = 1e-12;
 const INITIAL_H_ITERATIONS: usize = 60;
 /// Convergence of the initial smoothing lengths, max |dh / h|.
 const INITIAL_H_TOLERANCE: f64 = 1e-4;
-/// Points on the exact profile curve.
-const PROFILE_POINTS: usize = 400;
 
 /// A running simulation, whatever its dimension and kernel.
 pub trait Sim: Send {
@@ -68,10 +65,6 @@ pub trait Sim: Send {
     fn diagnostics(&self) -> Diagnostics;
     /// A self-contained copy of the current state for an observer.
     fn frame(&self) -> Frame;
-    /// Writes the CSV snapshot of the current state.
-    fn write_snapshot(&self, w: &mut dyn std::io::Write) -> std::io::Result<()>;
-    /// The exact solution this scene is compared with, if any.
-    fn reference(&self) -> Option<&Reference>;
 }
 
 /// Builds the simulation of `scene`, choosing the instance for its dimension and kernel.
@@ -101,7 +94,6 @@ pub struct Simulation<V: Vector, K: Kernel> {
     time: f64,
     step: u64,
     dt_last: f64,
-    reference: Option<Reference>,
     _kernel: PhantomData<K>,
 }
 
@@ -119,7 +111,6 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
         let pos = init.pos.iter().map(|x| V::from_slice(x)).collect();
         let vel = init.vel.iter().map(|x| V::from_slice(x)).collect();
         let particles = Particles::new(pos, vel, init.mass, h, init.u);
-        let reference = Reference::for_scene(scene)?;
         let mut sim = Simulation {
             scene: scene.clone(),
             physics,
@@ -128,7 +119,6 @@ impl<V: Vector, K: Kernel> Simulation<V, K> {
             time: 0.0,
             step: 0,
             dt_last: 0.0,
-            reference,
             _kernel: PhantomData,
         };
         if opts.sort_every > 0 {
@@ -399,41 +389,32 @@ impl<V: Vector, K: Kernel> Sim for Simulation<V, K> {
         d.step = self.step;
         d.time = self.time;
         d.dt = self.dt_last;
-        d.l1_density = self.reference.as_ref().and_then(|r| r.l1_density(&self.particles, self.time));
         d
     }
 
     fn frame(&self) -> Frame {
         let p = &self.particles;
-        let profile = self.reference.as_ref().map(|r| {
-            let rr: Vec<f64> = p.pos.iter().map(|x| Reference::coordinate(*x)).collect();
-            let (lo, hi) = r.profile_range(&rr, self.time);
-            let exact_r: Vec<f64> =
-                (0..PROFILE_POINTS).map(|k| lo + (hi - lo) * k as f64 / (PROFILE_POINTS - 1) as f64).collect();
-            let at = r.at(self.time);
-            let exact_rho = exact_r.iter().map(|&x| at.density(x)).collect();
-            Profile { r: rr, rho: p.rho.clone(), exact_r, exact_rho }
-        });
+        let col = |field, values| Column { field, values };
+        let mut columns = vec![
+            col(frame::DENSITY, p.rho.clone()),
+            col(frame::PRESSURE, p.pressure.clone()),
+            col(frame::H, p.h.clone()),
+            col(frame::SPEED, p.vel.iter().map(|v| v.norm2().sqrt()).collect()),
+        ];
+        if p.has_energy() {
+            columns.push(col(frame::U, p.u.clone()));
+        }
+        if !p.alpha.is_empty() {
+            columns.push(col(frame::ALPHA, p.alpha.clone()));
+        }
         Frame {
             dim: V::DIM,
+            ids: p.id.clone(),
             positions: p.pos.iter().map(|x| x.to3()).collect(),
-            fields: Fields {
-                density: p.rho.clone(),
-                pressure: p.pressure.clone(),
-                h: p.h.clone(),
-                speed: p.vel.iter().map(|v| v.norm2().sqrt()).collect(),
-                u: if p.has_energy() { Some(p.u.clone()) } else { None },
-            },
+            velocities: p.vel.iter().map(|x| x.to3()).collect(),
+            masses: p.mass.clone(),
+            columns,
             diagnostics: self.diagnostics(),
-            profile,
         }
-    }
-
-    fn write_snapshot(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
-        crate::snapshot::write(w, &self.scene.name, self.time, self.step, &self.particles)
-    }
-
-    fn reference(&self) -> Option<&Reference> {
-        self.reference.as_ref()
     }
 }

@@ -1,51 +1,74 @@
 //! CSV snapshots of the particle state (contract: DESIGN 9).
 //!
 //! First line `# scene=<name> dim=<d> t=<time> step=<n>`, then the header
-//! `id,x[,y[,z]],vx[,vy[,vz]],mass,density,pressure,h[,u]`, then one particle a row, by id.
+//! `id,x[,y[,z]],vx[,vy[,vz]],mass,density,pressure,h[,u]`, then one particle a row, by id. The
+//! columns after `mass` are the snapshot fields of the field table ([`crate::frame::FIELDS`]).
 
 use std::io::Write;
 
-use crate::particles::Particles;
-use crate::space::Vector;
+use crate::frame::Frame;
 
-/// The CSV header for a scene of dimension `dim`, with or without internal energy.
-pub fn header(dim: usize, has_u: bool) -> String {
+/// The CSV header of `frame`: id, the positions and velocities of its dimension, mass, then the
+/// snapshot fields it has, in the field table's order.
+pub fn header(frame: &Frame) -> String {
     let axes = ["x", "y", "z"];
+    let d = frame.dim;
     let mut cols = vec!["id".to_string()];
-    cols.extend(axes[..dim].iter().map(|a| a.to_string()));
-    cols.extend(axes[..dim].iter().map(|a| format!("v{a}")));
-    cols.extend(["mass", "density", "pressure", "h"].iter().map(|s| s.to_string()));
-    if has_u {
-        cols.push("u".into());
-    }
+    cols.extend(axes[..d].iter().map(|a| a.to_string()));
+    cols.extend(axes[..d].iter().map(|a| format!("v{a}")));
+    cols.push("mass".into());
+    cols.extend(frame.columns.iter().filter(|c| c.field.in_snapshot).map(|c| c.field.name.to_string()));
     cols.join(",")
 }
 
-/// Writes the snapshot of `p` to `w`.
-pub fn write<V: Vector>(w: &mut dyn Write, scene: &str, time: f64, step: u64, p: &Particles<V>) -> std::io::Result<()> {
-    let d = V::DIM;
+/// Writes the snapshot of `frame` (scene `scene`) to `w`, one row a particle in order of id.
+pub fn write(w: &mut dyn Write, scene: &str, frame: &Frame) -> std::io::Result<()> {
+    let d = frame.dim;
+    let (time, step) = (frame.time(), frame.step());
     writeln!(w, "# scene={scene} dim={d} t={time} step={step}")?;
-    writeln!(w, "{}", header(d, p.has_energy()))?;
-    let mut order: Vec<usize> = (0..p.len()).collect();
-    order.sort_unstable_by_key(|&i| p.id[i]);
+    writeln!(w, "{}", header(frame))?;
+    let mut order: Vec<usize> = (0..frame.len()).collect();
+    order.sort_unstable_by_key(|&i| frame.ids[i]);
+    let columns: Vec<&[f64]> =
+        frame.columns.iter().filter(|c| c.field.in_snapshot).map(|c| c.values.as_slice()).collect();
     let mut line = String::new();
     for i in order {
         use std::fmt::Write as _;
         line.clear();
-        let _ = write!(line, "{}", p.id[i]);
+        let _ = write!(line, "{}", frame.ids[i]);
         for k in 0..d {
-            let _ = write!(line, ",{}", p.pos[i].get(k));
+            let _ = write!(line, ",{}", frame.positions[i][k]);
         }
         for k in 0..d {
-            let _ = write!(line, ",{}", p.vel[i].get(k));
+            let _ = write!(line, ",{}", frame.velocities[i][k]);
         }
-        let _ = write!(line, ",{},{},{},{}", p.mass[i], p.rho[i], p.pressure[i], p.h[i]);
-        if p.has_energy() {
-            let _ = write!(line, ",{}", p.u[i]);
+        let _ = write!(line, ",{}", frame.masses[i]);
+        for c in &columns {
+            let _ = write!(line, ",{}", c[i]);
         }
         writeln!(w, "{line}")?;
     }
     Ok(())
+}
+
+/// Writes the snapshot of `frame` to `path` atomically: to a temporary file beside it, renamed
+/// over `path` only once complete, so a failed write leaves no partial file and any previous
+/// snapshot intact.
+pub fn write_file(path: &std::path::Path, scene: &str, frame: &Frame) -> std::io::Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "snapshot".into());
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut file = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        write(&mut file, scene, frame)?;
+        file.flush()?;
+        file.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }
 
 /// A snapshot read back (for tests and analysis): the comment fields and the rows.

@@ -13,20 +13,13 @@ fn momenta(sim: &dyn Sim) -> (f64, f64) {
 
 /// sum m |v| and sum m |r| |v|: the scales momentum errors are measured against.
 fn scales(sim: &dyn Sim) -> (f64, f64) {
-    let mut buf = Vec::new();
-    sim.write_snapshot(&mut buf).expect("snapshot");
-    let snap = blastwave::snapshot::Snapshot::parse(&String::from_utf8(buf).expect("utf8")).expect("parse");
-    let axes = ["x", "y", "z"];
-    let col = |c: &str| snap.column(c).expect("column");
-    let m = col("mass");
-    let x: Vec<Vec<f64>> = axes[..snap.dim].iter().map(|a| col(a)).collect();
-    let v: Vec<Vec<f64>> = axes[..snap.dim].iter().map(|a| col(&format!("v{a}"))).collect();
+    let f = sim.frame();
+    let norm = |x: [f64; 3]| (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
     let (mut lin, mut ang) = (0.0, 0.0);
-    for i in 0..m.len() {
-        let r = x.iter().map(|c| c[i] * c[i]).sum::<f64>().sqrt();
-        let s = v.iter().map(|c| c[i] * c[i]).sum::<f64>().sqrt();
-        lin += m[i] * s;
-        ang += m[i] * r * s;
+    for i in 0..f.len() {
+        let (r, s) = (norm(f.positions[i]), norm(f.velocities[i]));
+        lin += f.masses[i] * s;
+        ang += f.masses[i] * r * s;
     }
     (lin, ang)
 }
@@ -63,17 +56,28 @@ fn momentum_conserved_3d_with_viscosity() {
     check_momentum("cloud-3d", 1000);
 }
 
+/// Watches the largest relative change of the total energy over a run.
+struct Drift {
+    e0: f64,
+    worst: f64,
+}
+
+impl blastwave::driver::Observer for Drift {
+    fn observe(&mut self, sim: &dyn Sim, _: Option<&blastwave::frame::Frame>) -> blastwave::Result<()> {
+        self.worst = self.worst.max(((sim.diagnostics().total - self.e0) / self.e0).abs());
+        Ok(())
+    }
+}
+
 #[test]
 fn energy_conserved_gas_ball_2d_without_viscosity() {
     let mut scene = preset("gas-ball-2d").expect("preset").with_particles(1000).expect("rescale");
     scene.physics.viscosity = Viscosity::None;
     let mut sim = build(&scene, &RunOptions::default()).expect("build");
     let e0 = sim.diagnostics().total;
-    let mut worst: f64 = 0.0;
-    while !sim.finished() {
-        sim.step().expect("step");
-        worst = worst.max(((sim.diagnostics().total - e0) / e0).abs());
-    }
+    let mut drift = Drift { e0, worst: 0.0 };
+    blastwave::driver::run(sim.as_mut(), &mut [&mut drift], &|| false).expect("run");
+    let worst = drift.worst;
     // the energy really moves between its forms: most of it ends up kinetic
     let d = sim.diagnostics();
     assert!(d.kinetic > 0.5 * d.total, "kinetic {} of total {}", d.kinetic, d.total);

@@ -5,17 +5,13 @@
 mod common;
 
 use blastwave::exact::Sedov;
-use blastwave::kernel::CubicSpline;
 use blastwave::scene::presets::preset;
-use blastwave::simulation::{RunOptions, Sim, Simulation, build};
-use blastwave::space::V1;
+use blastwave::simulation::{RunOptions, Sim, build};
 
 fn run_to_end(name: &str, particles: u64) -> Box<dyn Sim> {
     let scene = preset(name).expect("preset").with_particles(particles).expect("rescale");
     let mut sim = build(&scene, &RunOptions::default()).expect("build");
-    while !sim.finished() {
-        sim.step().expect("step");
-    }
+    blastwave::driver::run_to_end(sim.as_mut()).expect("run");
     sim
 }
 
@@ -23,7 +19,9 @@ fn run_to_end(name: &str, particles: u64) -> Box<dyn Sim> {
 fn sod_1d_density_within_l1_bound() {
     // measured 7.6e-3 at 400 particles (and 2.5e-3 at PySPH's 1440, t = 0.15)
     let sim = run_to_end("sod-1d", 400);
-    let l1 = sim.diagnostics().l1_density.expect("sod has an exact solution");
+    let scene = preset("sod-1d").expect("preset");
+    let exact = blastwave::reference::for_scene(&scene).expect("exact").expect("sod has an exact solution");
+    let l1 = blastwave::reference::l1_density(exact.as_ref(), &sim.frame()).expect("particles in the region");
     assert!(l1 < 0.012, "L1 density over |x| < 0.4: {l1:e}");
     assert!(l1 > 1e-4, "a shock tube cannot be this exact at 400 particles: {l1:e}");
 }
@@ -34,7 +32,7 @@ fn density_peak_radius(sim: &dyn Sim) -> f64 {
     let nb = 60;
     let mut sum = vec![0.0; nb];
     let mut cnt = vec![0usize; nb];
-    for (x, rho) in f.positions.iter().zip(&f.fields.density) {
+    for (x, rho) in f.positions.iter().zip(f.density()) {
         let r = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
         let k = (r / 0.01) as usize;
         if k < nb {
@@ -52,9 +50,7 @@ fn sedov_2d_shock_radius_and_energy() {
     let scene = preset("sedov-2d").expect("preset").with_particles(2304).expect("rescale");
     let mut sim = build(&scene, &RunOptions::default()).expect("build");
     let e0 = sim.diagnostics().total;
-    while !sim.finished() {
-        sim.step().expect("step");
-    }
+    blastwave::driver::run_to_end(sim.as_mut()).expect("run");
     let rs = Sedov::new(2, 5.0 / 3.0, 1.0, 1.0).expect("sedov").shock_radius(sim.time());
     let peak = density_peak_radius(sim.as_ref());
     // measured -2.7% on this 48 x 48 lattice
@@ -67,21 +63,19 @@ fn sedov_2d_shock_radius_and_energy() {
 #[test]
 fn cullen_dehnen_switch_stays_at_floor_in_smooth_flow_and_rises_at_the_shock() {
     let scene = preset("sod-1d").expect("preset").with_particles(400).expect("rescale");
-    let mut sim = Simulation::<V1, CubicSpline>::new(&scene, &RunOptions::default()).expect("build");
-    while !sim.finished() {
-        sim.step().expect("step");
-    }
-    let p = &sim.particles;
-    assert_eq!(p.alpha.len(), p.len(), "alpha is per particle");
+    let mut sim = build(&scene, &RunOptions::default()).expect("build");
+    blastwave::driver::run_to_end(sim.as_mut()).expect("run");
+    let f = sim.frame();
+    let alpha = f.values("alpha").expect("alpha is per particle");
     let shock = 0.3504; // exact shock position at t = 0.2 (x0 = 0)
     let (mut smooth_max, mut shock_max) = (0.0f64, 0.0f64);
-    for i in 0..p.len() {
-        let x = p.pos[i].0;
+    for i in 0..f.len() {
+        let x = f.positions[i][0];
         if (-0.7..-0.3).contains(&x) {
-            smooth_max = smooth_max.max(p.alpha[i]);
+            smooth_max = smooth_max.max(alpha[i]);
         }
         if (x - shock).abs() < 0.03 {
-            shock_max = shock_max.max(p.alpha[i]);
+            shock_max = shock_max.max(alpha[i]);
         }
     }
     assert!(smooth_max < 0.1, "undisturbed gas: alpha up to {smooth_max}");

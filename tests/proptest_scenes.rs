@@ -132,9 +132,7 @@ fn check(scene: &Scene) -> Result<(), TestCaseError> {
     }
     let opts = RunOptions { max_steps: Some(STEPS), ..Default::default() };
     let outcome = build(scene, &opts).and_then(|mut sim| {
-        while !sim.finished() {
-            sim.step()?;
-        }
+        blastwave::driver::run_to_end(sim.as_mut())?;
         Ok(sim.diagnostics())
     });
     match outcome {

@@ -6,9 +6,10 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use blastwave::frame::{Diagnostics, Fields, Frame, Profile};
+use blastwave::frame::{self, Column, Diagnostics, Frame};
 use blastwave::record::decode::summarize;
 use blastwave::record::{ColorBy, RecordOptions, Recorder, Sink, blueprint};
+use blastwave::reference::Exact;
 
 const STEPS: u64 = 5;
 
@@ -20,7 +21,7 @@ fn scratch(tag: &str) -> PathBuf {
 }
 
 /// `n` particles on a line / disc / ball moving outward, with or without internal energy.
-fn frame(dim: usize, n: usize, step: u64, with_u: bool, with_profile: bool) -> Frame {
+fn frame(dim: usize, n: usize, step: u64, with_u: bool) -> Frame {
     let t = step as f64 * 0.1;
     let positions: Vec<[f64; 3]> = (0..n)
         .map(|i| {
@@ -34,33 +35,32 @@ fn frame(dim: usize, n: usize, step: u64, with_u: bool, with_profile: bool) -> F
         })
         .collect();
     let density: Vec<f64> = (0..n).map(|i| 1.0 + (i % 7) as f64).collect();
-    let fields = Fields {
-        pressure: density.iter().map(|r| 0.6 * r * r).collect(),
-        h: vec![0.05; n],
-        speed: vec![t; n],
-        u: with_u.then(|| vec![1.5; n]),
-        density,
-    };
-    let profile = with_profile.then(|| Profile {
-        r: (0..n).map(|i| i as f64 / n as f64).collect(),
-        rho: fields.density.clone(),
-        exact_r: vec![0.0, 0.5, 1.0],
-        exact_rho: vec![1.0, 0.75, 0.0],
-    });
+    let col = |field, values| Column { field, values };
+    let mut columns = vec![
+        col(frame::PRESSURE, density.iter().map(|r| 0.6 * r * r).collect()),
+        col(frame::H, vec![0.05; n]),
+        col(frame::SPEED, vec![t; n]),
+    ];
+    columns.insert(0, col(frame::DENSITY, density));
+    if with_u {
+        columns.push(col(frame::U, vec![1.5; n]));
+    }
     Frame {
         dim,
+        ids: (0..n as u32).collect(),
+        velocities: positions.iter().map(|p| [p[0] * 0.1, p[1] * 0.1, p[2] * 0.1]).collect(),
         positions,
-        fields,
-        diagnostics: Diagnostics {
-            step,
-            time: t,
-            dt: 0.1,
-            total: 1.0,
-            l1_density: with_profile.then_some(0.02),
-            ..Default::default()
-        },
-        profile,
+        masses: vec![1.0 / n as f64; n],
+        columns,
+        diagnostics: Diagnostics { step, time: t, dt: 0.1, total: 1.0, ..Default::default() },
     }
+}
+
+/// An exact solution for the fake frames of a scene that has one: the gas ball of `dim`.
+fn exact(dim: usize, with_profile: bool) -> Option<Box<dyn Exact>> {
+    let preset = ["gas-ball-1d", "gas-ball-2d", "gas-ball-3d"][dim - 1];
+    let scene = blastwave::scene::presets::preset(preset).expect("preset");
+    with_profile.then(|| blastwave::reference::for_scene(&scene).expect("exact").expect("gas ball"))
 }
 
 fn check_scene(path: &Path, scene: &str, points: &str, with_u: bool, with_profile: bool) {
@@ -116,11 +116,12 @@ fn a_saved_compare_run_holds_the_contract_layout() {
     // One thread per scene, as `blastwave compare` may do: every row carries its own time.
     std::thread::scope(|s| {
         for (name, dim, with_u, with_profile) in scenes {
-            let mut scene = recorder.scene(name, dim, "[scene]\nname = \"x\"\n", RecordOptions::default());
+            let ex = exact(dim, with_profile);
+            let mut scene = recorder.scene(name, dim, "[scene]\nname = \"x\"\n", RecordOptions::default(), ex);
             s.spawn(move || {
                 for step in 0..=STEPS {
                     assert!(scene.wants(step));
-                    scene.log(&frame(dim, 300, step, with_u, with_profile)).expect("recording test");
+                    scene.log(&frame(dim, 300, step, with_u)).expect("recording test");
                 }
             });
         }
@@ -144,9 +145,9 @@ fn a_flushed_recording_is_readable_without_closing() {
     let path = dir.join("interrupted.rrd");
     let recorder =
         Recorder::open(&Sink::Save(path.clone()), &blueprint::single("s", 2, false)).expect("recording test");
-    let mut scene = recorder.scene("s", 2, "", RecordOptions::default());
+    let mut scene = recorder.scene("s", 2, "", RecordOptions::default(), None);
     for step in 0..=STEPS {
-        scene.log(&frame(2, 100, step, false, false)).expect("recording test");
+        scene.log(&frame(2, 100, step, false)).expect("recording test");
     }
     recorder.flush().expect("recording test");
     let summary = summarize(&path).expect("recording test");
@@ -167,12 +168,12 @@ fn large_frames_are_thinned_to_max_points_and_log_every_is_honoured() {
     let options = RecordOptions {
         log_every: 2,
         max_points: 1000,
-        color_by: ColorBy::U, // the scene has no u: falls back to density, says so once
+        color_by: ColorBy(frame::U), // the scene has no u: falls back to density, says so once
     };
-    let mut scene = recorder.scene("big", 3, "", options);
+    let mut scene = recorder.scene("big", 3, "", options, None);
     for step in 0..=STEPS {
         if scene.wants(step) {
-            scene.log(&frame(3, 2500, step, false, false)).expect("recording test");
+            scene.log(&frame(3, 2500, step, false)).expect("recording test");
         }
     }
     assert_eq!(scene.display_stride(), 3);
@@ -191,9 +192,9 @@ fn large_frames_are_thinned_to_max_points_and_log_every_is_honoured() {
 fn headless_records_nothing_and_wants_no_frames() {
     let recorder = Recorder::open(&Sink::Headless, &blueprint::single("h", 2, false)).expect("recording test");
     assert!(!recorder.is_enabled());
-    let mut scene = recorder.scene("h", 2, "", RecordOptions::default());
+    let mut scene = recorder.scene("h", 2, "", RecordOptions::default(), None);
     assert!(!scene.wants(0));
-    scene.log(&frame(2, 10, 0, false, false)).expect("recording test");
+    scene.log(&frame(2, 10, 0, false)).expect("recording test");
     recorder.flush().expect("recording test");
     assert!(recorder.how_to_open(None).is_none());
 }
@@ -205,10 +206,10 @@ fn inconsistent_frames_are_refused() {
     let dir = scratch("bad");
     let path = dir.join("bad.rrd");
     let recorder = Recorder::open(&Sink::Save(path), &blueprint::single("b", 2, false)).expect("recording test");
-    let mut scene = recorder.scene("b", 2, "", RecordOptions::default());
-    assert!(scene.log(&frame(3, 10, 0, false, false)).is_err());
-    let mut f = frame(2, 10, 0, false, false);
-    f.fields.h.pop();
+    let mut scene = recorder.scene("b", 2, "", RecordOptions::default(), None);
+    assert!(scene.log(&frame(3, 10, 0, false)).is_err());
+    let mut f = frame(2, 10, 0, false);
+    f.columns.iter_mut().find(|c| c.field == frame::H).expect("h").values.pop();
     let err = scene.log(&f).expect_err("recording: expected an error").to_string();
     assert!(err.contains("h has 9 values for 10 particles"), "{err}");
     drop(scene);

@@ -1,9 +1,11 @@
 //! Scene files: every preset round-trips through TOML and runs back to the identical result;
 //! unknown keys and bad values are refused with a message naming the field.
 
+mod common;
+
 use blastwave::scene::Scene;
 use blastwave::scene::presets::{PRESETS, preset};
-use blastwave::simulation::{RunOptions, build};
+use blastwave::simulation::RunOptions;
 
 #[test]
 fn every_preset_round_trips_through_toml() {
@@ -19,15 +21,7 @@ fn every_preset_round_trips_through_toml() {
 fn toml_of_a_preset_runs_to_the_identical_result() {
     let s = preset("square-2d").expect("preset");
     let back = Scene::from_toml(&s.to_toml(), "test").expect("parse");
-    let run = |scene: &Scene| {
-        let mut sim = build(scene, &RunOptions { max_steps: Some(20), ..Default::default() }).expect("build");
-        while !sim.finished() {
-            sim.step().expect("step");
-        }
-        let mut buf = Vec::new();
-        sim.write_snapshot(&mut buf).expect("write");
-        buf
-    };
+    let run = |scene: &Scene| common::run_snapshot(scene, &RunOptions { max_steps: Some(20), ..Default::default() });
     assert_eq!(run(&s), run(&back));
 }
 

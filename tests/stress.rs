@@ -19,6 +19,7 @@
 //! (it now restarts such a particle from hfact (m/rho)^(1/d)).
 
 use blastwave::error::Error;
+use blastwave::frame::Frame as State;
 use blastwave::kernel::CubicSpline;
 use blastwave::neighbours::NeighbourMethod;
 use blastwave::physics::{Eos, HMethod};
@@ -26,7 +27,7 @@ use blastwave::scene::presets::preset;
 use blastwave::scene::{Layout, Region, Scene, Shape};
 use blastwave::simulation::{RunOptions, Sim, Simulation, build, evaluate};
 use blastwave::space::{DVec2, DVec3, Vector};
-use blastwave::verify::State;
+use blastwave::verify::metrics::momentum;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -55,35 +56,53 @@ fn norm(x: [f64; 3]) -> f64 {
 /// Asserts the state is finite with h > 0 everywhere.
 fn assert_finite(name: &str, s: &State) {
     for i in 0..s.len() {
-        assert!(s.pos[i].iter().chain(&s.vel[i]).all(|x| x.is_finite()), "{name}: particle {i} not finite");
-        assert!(s.rho[i].is_finite() && s.rho[i] > 0.0, "{name}: particle {i} density {}", s.rho[i]);
-        assert!(s.h[i].is_finite() && s.h[i] > 0.0, "{name}: particle {i} h {}", s.h[i]);
+        assert!(
+            s.positions[i].iter().chain(&s.velocities[i]).all(|x| x.is_finite()),
+            "{name}: particle {i} not finite"
+        );
+        assert!(s.density()[i].is_finite() && s.density()[i] > 0.0, "{name}: particle {i} density {}", s.density()[i]);
+        assert!(s.h()[i].is_finite() && s.h()[i] > 0.0, "{name}: particle {i} h {}", s.h()[i]);
+    }
+}
+
+/// Checks that the diagnostics stay finite every `every` steps.
+struct FiniteEvery<'a> {
+    name: &'a str,
+    every: u64,
+}
+
+impl blastwave::driver::Observer for FiniteEvery<'_> {
+    fn observe(&mut self, sim: &dyn Sim, _: Option<&State>) -> Result<(), Error> {
+        if sim.steps() > 0 && sim.steps().is_multiple_of(self.every) {
+            let d = sim.diagnostics();
+            assert!(
+                d.total.is_finite() && d.h_min > 0.0 && d.h_max.is_finite(),
+                "{}: step {}: {d:?}",
+                self.name,
+                d.step
+            );
+        }
+        Ok(())
     }
 }
 
 /// Steps `sim` to its end, checking the diagnostics every `every` steps.
 fn run(name: &str, sim: &mut dyn Sim, every: u64) -> Result<Ended, Error> {
     let e0 = sim.diagnostics().total;
-    let start = State::of(sim)?;
+    let start = sim.frame();
     assert_finite(name, &start);
-    let p0 = start.momentum();
-    while !sim.finished() {
-        sim.step()?;
-        if sim.steps().is_multiple_of(every) {
-            let d = sim.diagnostics();
-            assert!(d.total.is_finite() && d.h_min > 0.0 && d.h_max.is_finite(), "{name}: step {}: {d:?}", d.step);
-        }
-    }
-    let state = State::of(sim)?;
+    let p0 = momentum(&start);
+    blastwave::driver::run(sim, &mut [&mut FiniteEvery { name, every }], &|| false)?;
+    let state = sim.frame();
     assert_finite(name, &state);
     Ok(Ended { steps: sim.steps(), e0, e1: sim.diagnostics().total, p0, state })
 }
 
 /// Asserts momentum conservation and that dE/E lies in [lo, hi].
 fn assert_conserved(name: &str, e: &Ended, lo: f64, hi: f64) {
-    let p1 = e.state.momentum();
+    let p1 = momentum(&e.state);
     let dp = norm([p1[0] - e.p0[0], p1[1] - e.p0[1], p1[2] - e.p0[2]]);
-    let scale: f64 = (0..e.state.len()).map(|i| e.state.mass[i] * norm(e.state.vel[i])).sum();
+    let scale: f64 = (0..e.state.len()).map(|i| e.state.masses[i] * norm(e.state.velocities[i])).sum();
     assert!(dp <= MOMENTUM_REL * scale.max(f64::MIN_POSITIVE), "{name}: momentum changed by {dp:e}, scale {scale:e}");
     let de = e.energy_rel();
     assert!((lo..=hi).contains(&de), "{name}: energy change {de:+e} outside [{lo:e}, {hi:e}] after {} steps", e.steps);
@@ -237,10 +256,10 @@ fn one_particle() {
         for (scheme, s) in schemes(&few(dim, 1)) {
             let name = format!("one {dim}D {scheme}");
             let mut sim = build(&s, &RunOptions::default()).expect("build");
-            let x0 = State::of(sim.as_ref()).expect("state").pos[0];
+            let x0 = sim.frame().positions[0];
             let e = run(&name, sim.as_mut(), 1).expect("one particle runs");
-            assert_eq!(e.state.pos[0], x0, "{name}: the particle moved");
-            assert_eq!(e.state.vel[0], [0.0; 3]);
+            assert_eq!(e.state.positions[0], x0, "{name}: the particle moved");
+            assert_eq!(e.state.velocities[0], [0.0; 3]);
             assert_conserved(&name, &e, 0.0, 0.0);
         }
     }
@@ -280,9 +299,10 @@ fn cold_cloud_at_rest_stays_put() {
     for (scheme, s) in schemes(&base) {
         let name = format!("cold {scheme}");
         let mut sim = build(&s, &RunOptions::default()).expect("build");
-        let x0 = State::of(sim.as_ref()).expect("state").pos;
+        let x0 = sim.frame().positions;
         let e = run(&name, sim.as_mut(), 1).expect("a cold cloud runs");
-        let moved = x0.iter().zip(&e.state.pos).map(|(a, b)| norm([a[0] - b[0], a[1] - b[1], 0.0])).fold(0.0, f64::max);
+        let moved =
+            x0.iter().zip(&e.state.positions).map(|(a, b)| norm([a[0] - b[0], a[1] - b[1], 0.0])).fold(0.0, f64::max);
         assert!(moved < 1e-9, "{name}: moved {moved}");
         assert_conserved(&name, &e, -1e-6, 1e-6);
     }
@@ -311,8 +331,9 @@ fn cold_cloud_collapse_is_stopped_by_viscosity() {
                 // re-expanding: the cloud is moving outward again
                 let outward: f64 = (0..e.state.len())
                     .map(|i| {
-                        e.state.mass[i]
-                            * (e.state.pos[i][0] * e.state.vel[i][0] + e.state.pos[i][1] * e.state.vel[i][1])
+                        e.state.masses[i]
+                            * (e.state.positions[i][0] * e.state.velocities[i][0]
+                                + e.state.positions[i][1] * e.state.velocities[i][1])
                     })
                     .sum();
                 assert!(outward > 0.0, "{name}: sum m r.v = {outward}");
@@ -399,11 +420,11 @@ fn scale_invariance() {
         assert_eq!(a.steps, b.steps, "{name}: same number of steps");
         let speed = length / time;
         let (mut worst_x, mut worst_v) = (0.0f64, 0.0f64);
-        let vmax = a.state.vel.iter().map(|v| norm(*v)).fold(0.0, f64::max);
+        let vmax = a.state.velocities.iter().map(|v| norm(*v)).fold(0.0, f64::max);
         for i in 0..a.state.len() {
             for k in 0..2 {
-                worst_x = worst_x.max((b.state.pos[i][k] / length - a.state.pos[i][k]).abs());
-                worst_v = worst_v.max((b.state.vel[i][k] / speed - a.state.vel[i][k]).abs() / vmax);
+                worst_x = worst_x.max((b.state.positions[i][k] / length - a.state.positions[i][k]).abs());
+                worst_v = worst_v.max((b.state.velocities[i][k] / speed - a.state.velocities[i][k]).abs() / vmax);
             }
         }
         assert!(worst_x < 1e-9 && worst_v < 1e-9, "{name}: positions differ by {worst_x:e}, velocities by {worst_v:e}");

@@ -146,12 +146,12 @@ fn work_precision_csv_and_plot() {
 
 #[test]
 fn cpu_time_is_measured() {
-    let t0 = bench::process_cpu_seconds();
+    let t0 = blastwave::cputime::process_cpu_seconds();
     let mut x = 0.0f64;
     for i in 0..30_000_000u64 {
         x += (i as f64).sqrt();
     }
     assert!(x > 0.0);
-    let t1 = bench::process_cpu_seconds();
+    let t1 = blastwave::cputime::process_cpu_seconds();
     assert!(t1 > t0, "{t0} -> {t1}");
 }

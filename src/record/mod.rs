@@ -144,40 +144,24 @@ fn is_executable(path: &Path) -> bool {
     path.is_file()
 }
 
-/// The field that colours the particles (`--color-by`).
+/// The field that colours the particles (`--color-by`): any field of the field table
+/// ([`crate::frame::FIELDS`]); a scene that lacks it is coloured by density, with a notice.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ColorBy {
-    /// Mass density.
-    Density,
-    /// Pressure.
-    Pressure,
-    /// Smoothing length.
-    H,
-    /// Speed |v|.
-    Speed,
-    /// Internal energy per unit mass (falls back to density where the scene has none).
-    U,
-}
+pub struct ColorBy(pub crate::frame::FieldDef);
 
 impl ColorBy {
-    /// Every choice, in the order of the `--color-by` help.
-    pub const ALL: [Self; 5] = [Self::Density, Self::Pressure, Self::H, Self::Speed, Self::U];
+    /// Colour by density (the default).
+    pub const DENSITY: Self = Self(crate::frame::DENSITY);
 
     /// The command-line and recording spelling.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Density => "density",
-            Self::Pressure => "pressure",
-            Self::H => "h",
-            Self::Speed => "speed",
-            Self::U => "u",
-        }
+    pub fn name(self) -> &'static str {
+        self.0.name
     }
 }
 
 impl std::fmt::Display for ColorBy {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
+        f.write_str(self.name())
     }
 }
 
@@ -185,10 +169,9 @@ impl FromStr for ColorBy {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Self::ALL
-            .into_iter()
-            .find(|c| c.as_str() == s)
-            .ok_or_else(|| format!("unknown field {s:?} (expected density|pressure|h|speed|u)"))
+        crate::frame::field(s)
+            .map(ColorBy)
+            .ok_or_else(|| format!("unknown field {s:?} (expected {})", crate::frame::field_names()))
     }
 }
 
@@ -206,7 +189,7 @@ pub struct RecordOptions {
 
 impl Default for RecordOptions {
     fn default() -> Self {
-        Self { log_every: 1, max_points: 2_000_000, color_by: ColorBy::Density }
+        Self { log_every: 1, max_points: 2_000_000, color_by: ColorBy::DENSITY }
     }
 }
 
@@ -306,8 +289,17 @@ impl Recorder {
 
     /// The logger of one scene; logs the static `/<name>/config` (the resolved scene as TOML) and
     /// the series styles at once. `dim` is 1, 2 or 3.
-    pub fn scene(&self, name: &str, dim: usize, config_toml: &str, options: RecordOptions) -> SceneRecorder {
-        SceneRecorder::new(self.stream.clone(), Arc::clone(&self.closed), name, dim, config_toml, options)
+    /// `exact` is the scene's exact solution, if it has one: the recorder draws its profile and
+    /// logs the live L1 error against it.
+    pub fn scene(
+        &self,
+        name: &str,
+        dim: usize,
+        config_toml: &str,
+        options: RecordOptions,
+        exact: Option<Box<dyn crate::reference::Exact>>,
+    ) -> SceneRecorder {
+        SceneRecorder::new(self.stream.clone(), Arc::clone(&self.closed), name, dim, config_toml, options, exact)
     }
 
     /// One line saying where the data goes, to print when the run starts.
@@ -521,8 +513,8 @@ mod tests {
 
     #[test]
     fn color_by_round_trips() {
-        for c in ColorBy::ALL {
-            assert_eq!(c.as_str().parse::<ColorBy>(), Ok(c));
+        for f in crate::frame::FIELDS {
+            assert_eq!(f.name.parse::<ColorBy>(), Ok(ColorBy(*f)));
         }
         assert!("rho".parse::<ColorBy>().is_err());
     }

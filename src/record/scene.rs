@@ -9,8 +9,9 @@ use rerun::log::PendingRow;
 use rerun::{AsComponents, RecordingStream, TimeCell, TimePoint};
 
 use super::colormap::{ColorScale, Colormap};
-use super::{ColorBy, RecordError, RecordOptions};
-use crate::frame::{Fields, Frame};
+use super::{RecordError, RecordOptions};
+use crate::frame::{self, Frame};
+use crate::reference::{self, Exact};
 
 /// Point radius as a fraction of the smoothing length in 2D (dimensionless).
 ///
@@ -36,6 +37,9 @@ const PROFILE_POINT_RADIUS_UI: f32 = 1.5;
 const PROFILE_LINE_RADIUS_UI: f32 = 1.0;
 const PROFILE_POINT_COLOR: [u8; 3] = [70, 130, 180];
 const PROFILE_EXACT_COLOR: [u8; 3] = [220, 50, 47];
+
+/// Points on the exact profile curve.
+const PROFILE_POINTS: usize = 400;
 
 /// Width over height of the profile curve as displayed (dimensionless; the profile pane of the
 /// single-scene layout is about three times wider than tall).
@@ -113,8 +117,10 @@ pub struct SceneRecorder {
     paths: Paths,
     stride: usize,
     notices: Vec<String>,
-    warned_no_u: bool,
+    warned_missing_field: bool,
     error_started: bool,
+    /// The scene's exact solution, for the profile curve and the live L1 error.
+    exact: Option<Box<dyn Exact>>,
 }
 
 impl std::fmt::Debug for SceneRecorder {
@@ -135,6 +141,7 @@ impl SceneRecorder {
         dim: usize,
         config_toml: &str,
         options: RecordOptions,
+        exact: Option<Box<dyn Exact>>,
     ) -> Self {
         let recorder = Self {
             paths: Paths::new(name),
@@ -146,8 +153,9 @@ impl SceneRecorder {
             colormap: Colormap::viridis(),
             stride: 1,
             notices: Vec::new(),
-            warned_no_u: false,
+            warned_missing_field: false,
             error_started: false,
+            exact,
         };
         if recorder.stream.is_enabled() {
             recorder.log_statics(config_toml);
@@ -218,7 +226,8 @@ impl SceneRecorder {
         for ((_, value), path) in stats_of(d).iter().zip(&self.paths.stats) {
             self.row(path.clone(), time.clone(), &[&rerun::Scalars::single(*value)]);
         }
-        if let Some(l1) = d.l1_density {
+        let Some(exact) = self.exact.as_deref() else { return Ok(()) };
+        if let Some(l1) = reference::l1_density(exact, frame) {
             if !self.error_started {
                 // Styled with the first value only, so that scenes without an exact solution
                 // get no `stats/error/` entity.
@@ -228,42 +237,41 @@ impl SceneRecorder {
             }
             self.row(self.paths.l1_density.clone(), time.clone(), &[&rerun::Scalars::single(l1)]);
         }
-        if let Some(profile) = &frame.profile {
-            // A spatial 2D view keeps x and y at one scale, but r and rho have unrelated units:
-            // a per-frame transform mirrors rho upwards and scales it so that the curve fills a
-            // pane PROFILE_ASPECT times wider than tall. The logged (r, rho) stay the true
-            // values (hover, read-back).
-            let stretch = rerun::Transform3D::from_scale([1.0, -profile_y_scale(profile), 1.0]);
-            for path in [&self.paths.profile_density, &self.paths.profile_exact] {
-                self.row(path.clone(), time.clone(), &[&stretch]);
-            }
-            // The viewer would frame the central 95 % of the points and cut the curve's ends.
-            let (r_lo, r_hi) = finite_range(profile.r.iter().chain(&profile.exact_r), EMPTY_RANGE);
-            let (rho_lo, rho_hi) = finite_range(profile.rho.iter().chain(&profile.exact_rho), (0.0, 0.0));
-            if r_lo <= r_hi {
-                let hint = frame_hint([r_lo, r_hi], [rho_lo, rho_hi]);
-                self.row(self.paths.profile_extent.clone(), time.clone(), &[&stretch, &hint]);
-            }
-            // Thinned like the point cloud, with its own stride (the arrays may be shorter);
-            // max_points = 0 turns off only the cloud.
-            let stride = match self.options.max_points {
-                0 => 1,
-                max => profile.r.len().div_ceil(max).max(1),
-            };
-            let points = rerun::Points2D::new(
-                profile.r.iter().zip(&profile.rho).step_by(stride).map(|(&r, &rho)| [r as f32, rho as f32]),
-            )
-            .with_radii([rerun::Radius::new_ui_points(PROFILE_POINT_RADIUS_UI)])
-            .with_colors([rerun::Color::from(PROFILE_POINT_COLOR)]);
-            self.row(self.paths.profile_density.clone(), time.clone(), &[&points]);
-            if !profile.exact_r.is_empty() {
-                let strip: Vec<[f32; 2]> =
-                    profile.exact_r.iter().zip(&profile.exact_rho).map(|(&r, &rho)| [r as f32, rho as f32]).collect();
-                let line = rerun::LineStrips2D::new([strip])
-                    .with_radii([rerun::Radius::new_ui_points(PROFILE_LINE_RADIUS_UI)])
-                    .with_colors([rerun::Color::from(PROFILE_EXACT_COLOR)]);
-                self.row(self.paths.profile_exact.clone(), time, &[&line]);
-            }
+        let profile = Profile::of(exact, frame);
+        // A spatial 2D view keeps x and y at one scale, but r and rho have unrelated units:
+        // a per-frame transform mirrors rho upwards and scales it so that the curve fills a
+        // pane PROFILE_ASPECT times wider than tall. The logged (r, rho) stay the true
+        // values (hover, read-back).
+        let stretch = rerun::Transform3D::from_scale([1.0, -profile_y_scale(&profile), 1.0]);
+        for path in [&self.paths.profile_density, &self.paths.profile_exact] {
+            self.row(path.clone(), time.clone(), &[&stretch]);
+        }
+        // The viewer would frame the central 95 % of the points and cut the curve's ends.
+        let (r_lo, r_hi) = finite_range(profile.r.iter().chain(&profile.exact_r), EMPTY_RANGE);
+        let (rho_lo, rho_hi) = finite_range(profile.rho.iter().chain(&profile.exact_rho), (0.0, 0.0));
+        if r_lo <= r_hi {
+            let hint = frame_hint([r_lo, r_hi], [rho_lo, rho_hi]);
+            self.row(self.paths.profile_extent.clone(), time.clone(), &[&stretch, &hint]);
+        }
+        // Thinned like the point cloud, with its own stride (the arrays may be shorter);
+        // max_points = 0 turns off only the cloud.
+        let stride = match self.options.max_points {
+            0 => 1,
+            max => profile.r.len().div_ceil(max).max(1),
+        };
+        let points = rerun::Points2D::new(
+            profile.r.iter().zip(&profile.rho).step_by(stride).map(|(&r, &rho)| [r as f32, rho as f32]),
+        )
+        .with_radii([rerun::Radius::new_ui_points(PROFILE_POINT_RADIUS_UI)])
+        .with_colors([rerun::Color::from(PROFILE_POINT_COLOR)]);
+        self.row(self.paths.profile_density.clone(), time.clone(), &[&points]);
+        if !profile.exact_r.is_empty() {
+            let strip: Vec<[f32; 2]> =
+                profile.exact_r.iter().zip(&profile.exact_rho).map(|(&r, &rho)| [r as f32, rho as f32]).collect();
+            let line = rerun::LineStrips2D::new([strip])
+                .with_radii([rerun::Radius::new_ui_points(PROFILE_LINE_RADIUS_UI)])
+                .with_colors([rerun::Color::from(PROFILE_EXACT_COLOR)]);
+            self.row(self.paths.profile_exact.clone(), time, &[&line]);
         }
         Ok(())
     }
@@ -277,29 +285,26 @@ impl SceneRecorder {
             return Err(bad(format!("dimension {} is not 1, 2 or 3", frame.dim)));
         }
         let n = frame.positions.len();
-        let Fields { density, pressure, h, speed, u } = &frame.fields;
-        for (name, len) in [
-            ("density", density.len()),
-            ("pressure", pressure.len()),
-            ("h", h.len()),
-            ("speed", speed.len()),
-            ("u", u.as_ref().map_or(n, Vec::len)),
-        ] {
+        for (name, len) in
+            [("ids", frame.ids.len()), ("velocities", frame.velocities.len()), ("masses", frame.masses.len())]
+        {
             if len != n {
                 return Err(bad(format!("{name} has {len} values for {n} particles")));
             }
         }
-        if let Some(p) = &frame.profile
-            && (p.r.len() != p.rho.len() || p.exact_r.len() != p.exact_rho.len())
-        {
-            return Err(bad("profile arrays differ in length".to_owned()));
+        for c in &frame.columns {
+            if c.values.len() != n {
+                return Err(bad(format!("{} has {} values for {n} particles", c.field.name, c.values.len())));
+            }
+        }
+        if frame.values(frame::H.name).is_none() {
+            return Err(bad("the frame has no smoothing lengths".to_owned()));
         }
         Ok(())
     }
 
     fn log_particles(&mut self, frame: &Frame, time: &TimePoint) {
         let n = frame.positions.len();
-        let fields = &frame.fields;
         let max = self.options.max_points;
         let stride = if n > max { n.div_ceil(max) } else { 1 };
         if stride > 1 && self.stride == 1 {
@@ -310,19 +315,16 @@ impl SceneRecorder {
         }
         self.stride = stride;
 
-        let (color_by, color_values) = match (self.options.color_by, &fields.u) {
-            (ColorBy::Density, _) => (ColorBy::Density, &fields.density),
-            (ColorBy::Pressure, _) => (ColorBy::Pressure, &fields.pressure),
-            (ColorBy::H, _) => (ColorBy::H, &fields.h),
-            (ColorBy::Speed, _) => (ColorBy::Speed, &fields.speed),
-            (ColorBy::U, Some(u)) => (ColorBy::U, u),
-            (ColorBy::U, None) => {
-                if !self.warned_no_u {
-                    self.warned_no_u = true;
+        let wanted = self.options.color_by;
+        let (color_by, color_values) = match frame.values(wanted.name()) {
+            Some(v) => (wanted.name(), v),
+            None => {
+                if !self.warned_missing_field {
+                    self.warned_missing_field = true;
                     self.notices
-                        .push(format!("{}: the scene has no internal energy u; colouring by density", self.name));
+                        .push(format!("{}: the scene has no field {}; colouring by density", self.name, wanted));
                 }
-                (ColorBy::Density, &fields.density)
+                (frame::DENSITY.name, frame.density())
             }
         };
         // The range comes from every particle, not only the drawn ones, so that thinning does not
@@ -343,23 +345,23 @@ impl SceneRecorder {
             2 => RADIUS_PER_H,
             _ => RADIUS_PER_H_3D,
         };
-        let radii: Vec<rerun::Radius> =
-            fields.h.iter().step_by(stride).map(|&h| rerun::Radius::new_scene_units(radius_per_h * h as f32)).collect();
+        let radii: Vec<rerun::Radius> = frame
+            .h()
+            .iter()
+            .step_by(stride)
+            .map(|&h| rerun::Radius::new_scene_units(radius_per_h * h as f32))
+            .collect();
 
         // The fields, as extra components of the same entity: hovering a point shows them.
         // Stored as f32 like the positions (the viewer's precision); the snapshot CSV keeps f64.
-        let mut extra = rerun::AnyValues::default()
-            .with_component_from_data("density", take(&fields.density))
-            .with_component_from_data("pressure", take(&fields.pressure))
-            .with_component_from_data("h", take(&fields.h))
-            .with_component_from_data("speed", take(&fields.speed));
-        if let Some(u) = &fields.u {
-            extra = extra.with_component_from_data("u", take(u));
+        let mut extra = rerun::AnyValues::default();
+        for c in &frame.columns {
+            extra = extra.with_component_from_data(c.field.name, take(&c.values));
         }
         // One value each: Rerun repeats a single value for every instance, so a hover shows the
         // colour key next to the point's own values.
         let extra = extra
-            .with_component_from_data("color_by", Arc::new(StringArray::from(vec![color_by.as_str()])))
+            .with_component_from_data("color_by", Arc::new(StringArray::from(vec![color_by])))
             .with_component_from_data("color_min", Arc::new(Float32Array::from(vec![scale.min as f32])))
             .with_component_from_data("color_max", Arc::new(Float32Array::from(vec![scale.max as f32])))
             .with_component_from_data("color_scale", Arc::new(StringArray::from(vec![scale.kind()])))
@@ -406,9 +408,31 @@ impl SceneRecorder {
     }
 }
 
+/// A density profile: particles as (r, rho) and the exact curve.
+#[derive(Debug, Clone, Default)]
+struct Profile {
+    /// Particle coordinate (radius, or signed x in 1D).
+    r: Vec<f64>,
+    /// Particle density.
+    rho: Vec<f64>,
+    /// Exact solution sample points (sorted by r).
+    exact_r: Vec<f64>,
+    /// Exact density at `exact_r`.
+    exact_rho: Vec<f64>,
+}
+
+impl Profile {
+    /// The particles of `frame` against `exact` at the frame's time.
+    fn of(exact: &dyn Exact, frame: &Frame) -> Profile {
+        let r = (0..frame.len()).map(|i| frame.coordinate(i)).collect();
+        let (exact_r, exact_rho) = reference::density_curve(exact, frame, PROFILE_POINTS);
+        Profile { r, rho: frame.density().to_vec(), exact_r, exact_rho }
+    }
+}
+
 /// The factor that maps rho to display height so that the profile spans `PROFILE_ASPECT` to 1;
 /// 1 when the extents are degenerate.
-fn profile_y_scale(profile: &crate::frame::Profile) -> f32 {
+fn profile_y_scale(profile: &Profile) -> f32 {
     let (r_lo, r_hi) = finite_range(profile.r.iter().chain(&profile.exact_r), EMPTY_RANGE);
     // From rho = 0, so that the baseline is in the picture.
     let (rho_lo, rho_hi) = finite_range(profile.rho.iter().chain(&profile.exact_rho), (0.0, 0.0));
@@ -448,9 +472,9 @@ mod tests {
 
     #[test]
     fn profile_scale_fills_the_pane() {
-        let p = crate::frame::Profile { r: vec![0.0, 2.0], rho: vec![0.25, 0.0], exact_r: vec![], exact_rho: vec![] };
+        let p = Profile { r: vec![0.0, 2.0], rho: vec![0.25, 0.0], exact_r: vec![], exact_rho: vec![] };
         assert!((profile_y_scale(&p) - 2.0 / (3.0 * 0.25)).abs() < 1e-6);
-        assert_eq!(profile_y_scale(&crate::frame::Profile::default()), 1.0);
+        assert_eq!(profile_y_scale(&Profile::default()), 1.0);
     }
 
     fn assert_send<T: Send>() {}

@@ -24,10 +24,8 @@ pub const CONTRACT_STATS: [&str; 12] = [
 /// Runs `scene` to its end (or `opts.max_steps`) and returns the CSV snapshot bytes.
 pub fn run_snapshot(scene: &Scene, opts: &RunOptions) -> Vec<u8> {
     let mut sim = build(scene, opts).expect("build");
-    while !sim.finished() {
-        sim.step().expect("step");
-    }
+    blastwave::driver::run_to_end(sim.as_mut()).expect("run");
     let mut buf = Vec::new();
-    sim.write_snapshot(&mut buf).expect("write");
+    blastwave::snapshot::write(&mut buf, &scene.name, &sim.frame()).expect("write");
     buf
 }

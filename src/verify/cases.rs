@@ -1,0 +1,243 @@
+//! The verification cases (DESIGN 6): which preset, where the norms are taken, the bounds at
+//! the preset resolution and how they scale to other resolutions.
+
+use crate::error::{Error, Result};
+use crate::scene::{Scene, presets};
+
+/// How a case measures its front (shock) radius.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Front {
+    /// From the mass-weighted second moment about the centre of mass (the gas balls).
+    SecondMoment,
+    /// The radius of the density peak (the Sedov blasts: the shock).
+    DensityPeak,
+    /// No front metric.
+    None,
+}
+
+/// Where the L1 norms are taken.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Region {
+    /// The region the exact solution states ([`crate::reference::Exact::l1_region`]): r < 0.8 R(t) for the
+    /// gas balls, right of the far-end signal for the planar release.
+    Reference,
+    /// |coordinate| < this (length): |x| < 0.4 for Sod, r < 0.5 for Sedov.
+    Within(f64),
+}
+
+/// Acceptance bounds of a case at its preset resolution (`None`: the metric does not apply).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    /// Largest L1 density error (dimensionless, a fraction of the maximum exact density).
+    pub l1_density: Option<f64>,
+    /// Largest L1 velocity error (dimensionless, a fraction of the maximum exact speed).
+    pub l1_velocity: Option<f64>,
+    /// Largest |front radius relative error| (dimensionless).
+    pub front_radius_rel_err: Option<f64>,
+    /// Largest |energy relative error| (dimensionless).
+    pub energy_rel_err: Option<f64>,
+}
+
+/// One verification case.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Case {
+    /// Case name, equal to its preset's name.
+    pub name: &'static str,
+    /// Dimension.
+    pub dim: usize,
+    /// How the front radius is measured.
+    pub front: Front,
+    /// Where the L1 norms are taken.
+    pub region: Region,
+    /// Bounds at the preset resolution.
+    pub bounds: Bounds,
+    /// Orders p with which the bounds scale to a coarser resolution, (dx / dx_ref)^p.
+    pub orders: Orders,
+}
+
+/// Orders p of the bounds' scaling with the particle spacing, per metric (dimensionless).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Orders {
+    /// For the L1 density bound.
+    pub l1_density: f64,
+    /// For the L1 velocity bound.
+    pub l1_velocity: f64,
+    /// For the front radius bound.
+    pub front_radius_rel_err: f64,
+    /// For the energy bound.
+    pub energy_rel_err: f64,
+}
+
+const fn bounds(l1_density: f64, l1_velocity: f64, front: Option<f64>, energy: f64) -> Bounds {
+    Bounds {
+        l1_density: Some(l1_density),
+        l1_velocity: Some(l1_velocity),
+        front_radius_rel_err: front,
+        energy_rel_err: Some(energy),
+    }
+}
+
+const fn orders(l1_density: f64, l1_velocity: f64, front_radius_rel_err: f64, energy_rel_err: f64) -> Orders {
+    Orders { l1_density, l1_velocity, front_radius_rel_err, energy_rel_err }
+}
+
+/// The seven verification cases (DESIGN 6). Bounds: the error measured at the preset resolution
+/// (release build, the presets' physics) with a margin of about 1.5 to 2, rounded; orders: the
+/// order observed by `--convergence` over four resolutions (spacing ratio sqrt 2), rounded down
+/// to a quarter and capped at 2, 0 where the error does not converge over that range. Each
+/// bound then holds with about the same margin at every resolution of the study.
+pub const CASES: &[Case] = &[
+    // 400 particles. Measured: L1 rho 1.14e-3, L1 v 2.92e-4, front +5.7e-4, dE/E -2.6e-6.
+    // Orders: +0.25, +0.86, +0.19, (-0.44). The density error is dominated by the few particles
+    // near 0.8 R where the profile is steep, which converges slowly.
+    Case {
+        name: "gas-ball-1d",
+        dim: 1,
+        front: Front::SecondMoment,
+        region: Region::Reference,
+        bounds: bounds(2e-3, 5e-4, Some(1e-3), 1e-5),
+        orders: orders(0.25, 0.75, 0.0, 0.0),
+    },
+    // 5024 particles. Measured: L1 rho 6.15e-3, L1 v 4.76e-3, front +6.5e-4, dE/E +3.9e-5.
+    // Orders: +0.28, +0.55, +0.05, +2.19.
+    Case {
+        name: "gas-ball-2d",
+        dim: 2,
+        front: Front::SecondMoment,
+        region: Region::Reference,
+        bounds: bounds(1e-2, 7.5e-3, Some(1.5e-3), 1e-4),
+        orders: orders(0.25, 0.5, 0.0, 2.0),
+    },
+    // 19381 particles. Measured: L1 rho 7.22e-3, L1 v 6.67e-3, front -1.9e-4, dE/E +3.8e-4.
+    // Orders: +1.49, +1.17, +3.53, +2.08.
+    Case {
+        name: "gas-ball-3d",
+        dim: 3,
+        front: Front::SecondMoment,
+        region: Region::Reference,
+        bounds: bounds(1.2e-2, 1e-2, Some(1.5e-3), 1e-3),
+        orders: orders(1.25, 1.0, 2.0, 1.5),
+    },
+    // 400 particles. Measured: L1 rho 3.24e-3, L1 v 1.01e-3, dE/E +4.6e-5. Orders: +0.65, +1.11,
+    // +1.36.
+    Case {
+        name: "vacuum-1d",
+        dim: 1,
+        front: Front::None,
+        region: Region::Reference,
+        bounds: bounds(5e-3, 2e-3, None, 1e-4),
+        orders: orders(0.5, 1.0, 0.0, 1.25),
+    },
+    // 720 particles (hfact 1.1). Measured: L1 rho 4.62e-3, L1 v 7.44e-3, dE/E -5.9e-6. Orders:
+    // +0.84, +1.08, +1.07.
+    Case {
+        name: "sod-1d",
+        dim: 1,
+        front: Front::None,
+        region: Region::Within(0.4),
+        bounds: bounds(8e-3, 1.3e-2, None, 1.5e-5),
+        orders: orders(0.75, 1.0, 0.0, 1.0),
+    },
+    // 16384 particles (128^2). Measured: L1 rho 5.27e-2, L1 v 9.06e-2, shock radius -1.4%,
+    // dE/E -7.3e-4. Orders (45^2 to 128^2): +0.44, +0.50, +0.08, +0.24: the shock radius error
+    // (-1.1% to -2.1%) and the energy error do not converge yet at these resolutions.
+    Case {
+        name: "sedov-2d",
+        dim: 2,
+        front: Front::DensityPeak,
+        region: Region::Within(0.5),
+        bounds: bounds(8e-2, 0.14, Some(3.5e-2), 1.5e-3),
+        orders: orders(0.25, 0.5, 0.0, 0.0),
+    },
+    // 32768 particles (32^3). Measured: L1 rho 0.147, L1 v 0.275, shock radius -2.0%, dE/E
+    // -1.6e-3. Orders: +0.10, -0.07, +0.42, -0.24: from 11^3 to 32^3 the L1 errors do not
+    // converge. The post-shock shell (90% of the swept mass within about 0.1 R_s of the shock)
+    // is about 1.2 h thick at 32^3, so every resolution here smears it over the kernel and the
+    // peak density reaches about 1.9 of the exact 4: the errors are those of an unresolved
+    // shell, and their bounds do not scale.
+    Case {
+        name: "sedov-3d",
+        dim: 3,
+        front: Front::DensityPeak,
+        region: Region::Within(0.5),
+        bounds: bounds(0.22, 0.38, Some(5e-2), 3e-3),
+        orders: orders(0.0, 0.0, 0.0, 0.0),
+    },
+];
+
+/// The case called `name`.
+pub fn case(name: &str) -> Option<&'static Case> {
+    CASES.iter().find(|c| c.name == name)
+}
+
+impl Case {
+    /// The case's preset, rescaled to about `particles` if given. `Err` says why it cannot run
+    /// (the preset does not exist yet, or the count is refused).
+    pub fn scene(&self, particles: Option<u64>) -> std::result::Result<Scene, String> {
+        let scene = presets::preset(self.name).ok_or_else(|| format!("preset `{}` not available yet", self.name))?;
+        match particles {
+            Some(n) => scene.with_particles(n).map_err(|e| e.to_string()),
+            None => Ok(scene),
+        }
+    }
+
+    /// Estimated particle count of the preset at its own resolution.
+    pub fn reference_particles(&self) -> Option<f64> {
+        presets::preset(self.name).map(|s| s.estimated_particles())
+    }
+
+    /// The bounds for a run of `scene`: each preset-resolution bound times
+    /// max(1, (N_ref / N)^(p/d)), i.e. (dx / dx_ref)^p for a coarser run, unchanged for a finer one.
+    pub fn bounds_at(&self, scene: &Scene) -> Bounds {
+        let n_ref = self.reference_particles().unwrap_or(1.0);
+        let n = scene.estimated_particles().max(1.0);
+        let f = |p: f64| (n_ref / n).powf(p / self.dim as f64).max(1.0);
+        let (b, o) = (self.bounds, self.orders);
+        Bounds {
+            l1_density: b.l1_density.map(|x| x * f(o.l1_density)),
+            l1_velocity: b.l1_velocity.map(|x| x * f(o.l1_velocity)),
+            front_radius_rel_err: b.front_radius_rel_err.map(|x| x * f(o.front_radius_rel_err)),
+            energy_rel_err: b.energy_rel_err.map(|x| x * f(o.energy_rel_err)),
+        }
+    }
+}
+
+/// Resolves case names (empty: every case); an unknown name is an input error.
+pub fn select(names: &[String]) -> Result<Vec<&'static Case>> {
+    if names.is_empty() {
+        return Ok(CASES.iter().collect());
+    }
+    names
+        .iter()
+        .map(|n| {
+            case(n).ok_or_else(|| {
+                let all: Vec<&str> = CASES.iter().map(|c| c.name).collect();
+                Error::input(format!("unknown verification case '{n}' (cases: {})", all.join(", ")))
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_loosen_only_for_coarser_runs() -> std::result::Result<(), String> {
+        let c = case("gas-ball-2d").ok_or("case")?;
+        let fine = c.scene(Some(20_000))?;
+        assert_eq!(c.bounds_at(&fine), c.bounds);
+        let coarse = c.scene(Some(1250))?;
+        let b = c.bounds_at(&coarse);
+        let ratio = b.l1_velocity.ok_or("bound")? / c.bounds.l1_velocity.ok_or("bound")?;
+        let want = 4f64.powf(c.orders.l1_velocity / 2.0);
+        assert!((ratio - want).abs() < 0.05 * want, "{ratio} vs {want}");
+        Ok(())
+    }
+
+    #[test]
+    fn every_case_is_listed_once() {
+        let names: Vec<&str> = CASES.iter().map(|c| c.name).collect();
+        assert_eq!(names, ["gas-ball-1d", "gas-ball-2d", "gas-ball-3d", "vacuum-1d", "sod-1d", "sedov-2d", "sedov-3d"]);
+    }
+}
