@@ -3,6 +3,8 @@
 //! * [`gas_ball`]: homologous expansion of a polytropic gas ball into vacuum
 //!   (Sedov, *Similarity and Dimensional Methods in Mechanics*, 1959, ch. IV;
 //!   Anisimov & Lysikov, *J. Appl. Math. Mech.* 34, 882, 1970).
+//! * [`dyson`]: the same polytrope released from an ellipsoid, each semi-axis
+//!   on its own (Dyson, *J. Math. Mech.* 18, 91, 1968).
 //! * [`rarefaction`]: planar release of a uniform gas into vacuum, the centred
 //!   simple wave (Courant & Friedrichs, *Supersonic Flow and Shock Waves*, 1948,
 //!   ch. III; Landau & Lifshitz, *Fluid Mechanics*, 2nd ed., ch. X).
@@ -11,15 +13,17 @@
 //! * [`sedov`]: Sedov–Taylor point blast (Sedov 1959, ch. IV; Landau & Lifshitz
 //!   § 106; Kamm & Timmes, LA-UR-07-2849, 2007).
 //!
-//! The adaptive integrator shared by [`gas_ball`] and [`sedov`] is the
+//! The adaptive integrator shared by [`gas_ball`], [`dyson`] and [`sedov`] is the
 //! Dormand–Prince 5(4) pair (Dormand & Prince, *J. Comput. Appl. Math.* 6, 19,
 //! 1980; Hairer, Nørsett & Wanner, *Solving ODEs I*, 2nd ed., § II.5, table 5.2).
 
+pub mod dyson;
 pub mod gas_ball;
 pub mod rarefaction;
 pub mod riemann;
 pub mod sedov;
 
+pub use dyson::{DysonEllipsoid, DysonProfile, DysonTrack};
 pub use gas_ball::{GasBall, GasBallProfile};
 pub use rarefaction::PlanarRelease;
 pub use riemann::{RiemannProblem, RiemannState};
