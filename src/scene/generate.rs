@@ -4,7 +4,10 @@
 //! Lattices are laid symmetrically about the shape's centre; random layouts are seeded. A ball
 //! with a radial profile takes a uniform lattice and stretches it radially so that the enclosed
 //! mass follows the profile, with equal particle masses: the particles then represent the
-//! profile itself, so the exact solution applies from t = 0.
+//! profile itself, so the exact solution applies from t = 0. An ellipsoid with that profile
+//! (Dyson's exact expansion) is the affine image of the ball (`generate/ellipsoid.rs`).
+
+mod ellipsoid;
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -139,6 +142,9 @@ fn region_points(scene: &Scene, k: usize, region: &Region) -> Result<Vec<([f64; 
         (Some(RadialProfile::Polytrope { index }), Shape::Ball { center, radius }) => {
             Ok(stretch_polytrope(dim, &pts, center, *radius, *index, region.density, cell_volume))
         }
+        (Some(RadialProfile::Polytrope { index }), Shape::Ellipsoid { center, semi_axes }) => Ok(
+            ellipsoid::stretch_polytrope_ellipsoid(dim, &pts, center, semi_axes, *index, region.density, cell_volume),
+        ),
         _ => {
             let m = region.density * cell_volume;
             Ok(pts.into_iter().map(|x| (x, m, region.density)).collect())

@@ -114,7 +114,7 @@ pub struct Region {
     pub layout: Layout,
     /// Density (with a profile: the central density).
     pub density: f64,
-    /// Optional radial density profile (ball shapes only).
+    /// Optional radial density profile (ball and ellipsoid shapes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub profile: Option<RadialProfile>,
     /// Uniform velocity (dim components; default at rest).
@@ -500,8 +500,8 @@ impl Scene {
                 check_vec("velocity", &r.velocity)?;
             }
             if let Some(RadialProfile::Polytrope { index }) = r.profile {
-                if !matches!(r.shape, Shape::Ball { .. }) {
-                    return bad(&f("profile"), "needs a ball shape");
+                if !matches!(r.shape, Shape::Ball { .. } | Shape::Ellipsoid { .. }) {
+                    return bad(&f("profile"), "needs a ball or ellipsoid shape");
                 }
                 if !pos_finite(index) {
                     return bad(&f("profile.index"), &format!("must be positive and finite (got {index})"));
