@@ -1,5 +1,6 @@
-//! Micro-benchmarks of the hot passes: density and force at N = 1e4 and 1e5 in 2D and 3D, the
-//! three neighbour searches, and one full kick–drift–kick step at N = 5e4 in 3D.
+//! Micro-benchmarks of the hot parts: the three neighbour searches and the symmetrisation at
+//! N = 1e4 and 1e5 in 2D and 3D, one whole evaluation (h, density, forces), and one full
+//! kick–drift–kick step at N = 5e4 in 3D.
 //!
 //! cargo bench --bench passes [-- FILTER]
 
@@ -8,57 +9,38 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
-use blastwave::integrate::Integrator;
 use blastwave::kernel::{CubicSpline, Kernel};
-use blastwave::neighbours::{self, NeighbourList, NeighbourMethod};
-use blastwave::physics::{Viscosity, density, force};
+use blastwave::neighbours::{self, NeighbourList, NeighbourMethod, Point};
+use blastwave::physics::Integrator;
 use blastwave::scene::presets::preset;
-use blastwave::simulation::{RunOptions, Sim, Simulation};
-use blastwave::space::{DVec2, DVec3, Vector};
+use blastwave::solver::{RunOptions, Sim, Simulation};
+use blastwave::space::{DVec2, DVec3};
 
 /// A settled uniform cloud of about `n` particles (M4, hfact 1.2: ~58 neighbours in 3D, ~18 in 2D).
-fn cloud<V: Vector>(n: u64) -> Simulation<V, CubicSpline> {
+fn cloud<V: Point>(n: u64) -> Simulation<V> {
     let mut scene = preset("cloud-3d").expect("preset");
     if V::DIM == 2 {
         scene = preset("asymmetric-2d").expect("preset");
         scene.regions.truncate(1);
     }
     let scene = scene.with_particles(n).expect("rescale");
-    Simulation::<V, CubicSpline>::new(&scene, &RunOptions::default()).expect("build")
+    Simulation::<V>::new(&scene, &RunOptions::default()).expect("build")
 }
 
-fn gather_of<V: Vector>(s: &Simulation<V, CubicSpline>, method: NeighbourMethod) -> NeighbourList {
-    let radius: Vec<f64> = s.particles.h.iter().map(|h| CubicSpline::SUPPORT * h).collect();
-    neighbours::gather(method, &s.particles.pos, &radius)
+fn gather_of<V: Point>(s: &Simulation<V>, method: NeighbourMethod) -> NeighbourList {
+    let pos: Vec<V> = s.particles.iter().map(|p| p.pos).collect();
+    let radius: Vec<f64> = s.particles.iter().map(|p| CubicSpline::SUPPORT * p.h).collect();
+    neighbours::gather(method, &pos, &radius)
 }
 
-fn passes<V: Vector>(c: &mut Criterion) {
+fn passes<V: Point>(c: &mut Criterion) {
     let mut group = c.benchmark_group(format!("passes-{}d", V::DIM));
     group.sample_size(10);
     for n in [10_000u64, 100_000] {
         let mut s = cloud::<V>(n);
         let gather = gather_of(&s, NeighbourMethod::Kdtree);
-        let pairs = gather.symmetrised();
         let label = format!("{}", s.len());
-        group.bench_function(BenchmarkId::new("density", &label), |b| {
-            let p = &mut s.particles;
-            b.iter(|| {
-                density::density_pass::<V, CubicSpline>(
-                    &p.pos,
-                    &p.mass,
-                    &p.h,
-                    &gather,
-                    true,
-                    &mut p.rho,
-                    &mut p.omega,
-                    &mut p.neighbours,
-                )
-            })
-        });
-        let visc = Viscosity::MonaghanGingold { alpha: 1.0, beta: 2.0 };
-        group.bench_function(BenchmarkId::new("force", &label), |b| {
-            b.iter(|| force::force_pass::<V, CubicSpline>(&mut s.particles, &pairs, &visc, true, 0.0))
-        });
+        group.bench_function(BenchmarkId::new("evaluate", &label), |b| b.iter(|| s.refresh()));
         for method in [NeighbourMethod::Kdtree, NeighbourMethod::Cells] {
             group.bench_function(BenchmarkId::new(format!("neighbours-{}", method.as_str()), &label), |b| {
                 b.iter(|| gather_of(&s, method))
@@ -80,7 +62,7 @@ fn full_step(c: &mut Criterion) {
     let mut scene = preset("cloud-3d").expect("preset").with_particles(50_000).expect("rescale");
     scene.physics.integrator = Integrator::Kdk;
     scene.t_end = 1e9;
-    let mut sim = Simulation::<DVec3, CubicSpline>::new(&scene, &RunOptions::default()).expect("build");
+    let mut sim = Simulation::<DVec3>::new(&scene, &RunOptions::default()).expect("build");
     group.bench_function(BenchmarkId::new("kdk", sim.len()), |b| b.iter(|| sim.step().expect("step")));
     group.finish();
 }

@@ -5,7 +5,7 @@
 //! cargo run --release --example front_radius
 
 use blastwave::scene::{Layout, Region, Scene, Shape, presets::preset};
-use blastwave::simulation::{RunOptions, Sim, build};
+use blastwave::solver::{RunOptions, Sim, build};
 
 fn cloud(name: &str, shape: Shape) -> Result<Scene, blastwave::Error> {
     let mut scene = preset("square-2d").ok_or_else(|| blastwave::Error::input("no square-2d preset"))?;

@@ -3,9 +3,9 @@
 //!
 //! cargo run --release --example snapshot -- [OUT.csv]
 
-use blastwave::integrate::Integrator;
+use blastwave::physics::Integrator;
 use blastwave::scene::presets::preset;
-use blastwave::simulation::{RunOptions, build};
+use blastwave::solver::{RunOptions, build};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = std::env::args().nth(1).unwrap_or_else(|| "gas-ball-2d.csv".to_string());

@@ -15,8 +15,8 @@ use blastwave::error::Error;
 use blastwave::frame::Frame;
 use blastwave::neighbours::NeighbourMethod;
 use blastwave::scene::{Scene, presets};
-use blastwave::simulation::{RunOptions, Sim, build};
 use blastwave::snapshot;
+use blastwave::solver::{RunOptions, Sim, build};
 
 #[cfg(feature = "rerun")]
 use blastwave::record::{self, ColorBy, RecordOptions, Recorder, Sink};
@@ -137,30 +137,13 @@ struct Common {
     snapshot: Option<PathBuf>,
     /// Neighbour search.
     #[arg(long, value_enum, default_value = "kdtree")]
-    neighbours: NeighbourArg,
+    neighbours: NeighbourMethod,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-}
-
-#[derive(clap::ValueEnum, Clone, Copy, Debug)]
-enum NeighbourArg {
-    Kdtree,
-    Cells,
-    Brute,
-}
-
-impl From<NeighbourArg> for NeighbourMethod {
-    fn from(a: NeighbourArg) -> Self {
-        match a {
-            NeighbourArg::Kdtree => NeighbourMethod::Kdtree,
-            NeighbourArg::Cells => NeighbourMethod::Cells,
-            NeighbourArg::Brute => NeighbourMethod::Brute,
-        }
-    }
 }
 
 /// Parses the command line, runs it, and returns the process exit code.
@@ -211,25 +194,16 @@ pub fn main() -> i32 {
     }
 }
 
+/// The flags alone, to get their defaults from the same declarations the command line uses.
+#[derive(Parser, Debug)]
+struct DefaultFlags {
+    #[command(flatten)]
+    common: Common,
+}
+
+/// The defaults of every flag of `run` (what `blastwave` with no arguments uses).
 fn default_common() -> Common {
-    Common {
-        particles: None,
-        t_end: None,
-        max_steps: None,
-        seed: None,
-        spawn: false,
-        connect: None,
-        save: None,
-        serve: false,
-        headless: false,
-        log_every: 1,
-        max_points: 2_000_000,
-        color_by: "density".into(),
-        snapshot: None,
-        neighbours: NeighbourArg::Kdtree,
-        threads: None,
-        quiet: false,
-    }
+    DefaultFlags::parse_from(["blastwave"]).common
 }
 
 fn scenes(show: Option<&str>) -> anyhow::Result<()> {
@@ -320,7 +294,7 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         .map(Option::transpose)
         .collect::<anyhow::Result<_>>()?;
 
-    let opts = RunOptions { neighbours: c.neighbours.into(), max_steps: c.max_steps, ..Default::default() };
+    let opts = RunOptions { neighbours: c.neighbours, max_steps: c.max_steps, ..Default::default() };
     let output = Output::open(&scenes, c, compare)?;
 
     let mut pool = rayon::ThreadPoolBuilder::new();

@@ -2,7 +2,7 @@
 //! front radius (the radius about the centre of mass that encloses 99% of the mass).
 
 use crate::frame::Diagnostics;
-use crate::particles::Particles;
+use crate::particles::Particle;
 use crate::physics::Eos;
 use crate::space::Vector;
 
@@ -10,8 +10,9 @@ use crate::space::Vector;
 pub const FRONT_MASS_FRACTION: f64 = 0.99;
 
 /// Computes the diagnostics of `p` (sequential sums, so the result does not depend on the
-/// thread count). `step`, `time`, `dt` and `l1_density` are filled in by the caller.
-pub fn compute<V: Vector>(p: &Particles<V>, eos: &Eos) -> Diagnostics {
+/// thread count); `energy` says whether u is evolved. `step`, `time` and `dt` are filled in by
+/// the caller.
+pub fn compute<V: Vector>(p: &[Particle<V>], eos: &Eos, energy: bool) -> Diagnostics {
     let n = p.len();
     let mut d = Diagnostics {
         density_min: f64::INFINITY,
@@ -23,21 +24,21 @@ pub fn compute<V: Vector>(p: &Particles<V>, eos: &Eos) -> Diagnostics {
     let mut mom = V::ZERO;
     let mut ang = [0.0; 3];
     let mut neigh = 0u64;
-    for i in 0..n {
-        let m = p.mass[i];
-        let u = if p.has_energy() { p.u[i] } else { 0.0 };
-        d.kinetic += 0.5 * m * p.vel[i].norm2();
-        d.internal += m * eos.specific_energy(p.rho[i], u);
-        mom += p.vel[i] * m;
-        let l = V::cross3(p.pos[i], p.vel[i]);
+    for q in p {
+        let m = q.mass;
+        let u = if energy { q.u } else { 0.0 };
+        d.kinetic += 0.5 * m * q.vel.norm2();
+        d.internal += m * eos.specific_energy(q.rho, u);
+        mom += q.vel * m;
+        let l = V::cross3(q.pos, q.vel);
         for k in 0..3 {
             ang[k] += m * l[k];
         }
-        d.density_min = d.density_min.min(p.rho[i]);
-        d.density_max = d.density_max.max(p.rho[i]);
-        d.h_min = d.h_min.min(p.h[i]);
-        d.h_max = d.h_max.max(p.h[i]);
-        neigh += u64::from(p.neighbours[i]);
+        d.density_min = d.density_min.min(q.rho);
+        d.density_max = d.density_max.max(q.rho);
+        d.h_min = d.h_min.min(q.h);
+        d.h_max = d.h_max.max(q.h);
+        neigh += u64::from(q.neighbours);
     }
     d.total = d.kinetic + d.internal;
     d.momentum = mom.norm2().sqrt();
@@ -48,20 +49,20 @@ pub fn compute<V: Vector>(p: &Particles<V>, eos: &Eos) -> Diagnostics {
 }
 
 /// Centre of mass.
-pub fn centre_of_mass<V: Vector>(p: &Particles<V>) -> V {
+pub fn centre_of_mass<V: Vector>(p: &[Particle<V>]) -> V {
     let mut c = V::ZERO;
     let mut m = 0.0;
-    for i in 0..p.len() {
-        c += p.pos[i] * p.mass[i];
-        m += p.mass[i];
+    for q in p {
+        c += q.pos * q.mass;
+        m += q.mass;
     }
     if m > 0.0 { c * (1.0 / m) } else { c }
 }
 
 /// Radius about the centre of mass enclosing `fraction` of the mass.
-pub fn front_radius<V: Vector>(p: &Particles<V>, fraction: f64) -> f64 {
+pub fn front_radius<V: Vector>(p: &[Particle<V>], fraction: f64) -> f64 {
     let c = centre_of_mass(p);
-    let mut rm: Vec<(f64, f64)> = (0..p.len()).map(|i| ((p.pos[i] - c).norm2(), p.mass[i])).collect();
+    let mut rm: Vec<(f64, f64)> = p.iter().map(|q| ((q.pos - c).norm2(), q.mass)).collect();
     rm.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
     let total: f64 = rm.iter().map(|x| x.1).sum();
     let mut acc = 0.0;

@@ -4,7 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::frame::Frame;
-use crate::simulation::Sim;
+use crate::solver::Sim;
 
 /// Something that watches a run.
 pub trait Observer {

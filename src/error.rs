@@ -57,3 +57,45 @@ impl Error {
 
 /// Result with the library's error.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// A value refused by validation: the field (its TOML path, e.g. `physics.eos.gamma`) and why.
+/// Each type validates itself and names fields relative to itself; the enclosing type prefixes
+/// its own path with [`Invalid::within`], and the scene turns the result into [`Error::Input`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Invalid {
+    /// The field's path.
+    pub field: String,
+    /// Why it is refused ("must be > 1 (got 0.5)").
+    pub why: String,
+}
+
+impl Invalid {
+    /// `field` refused because `why`.
+    pub fn new(field: impl Into<String>, why: impl Into<String>) -> Self {
+        Invalid { field: field.into(), why: why.into() }
+    }
+    /// The same refusal, with the field's path under `prefix`.
+    pub fn within(mut self, prefix: &str) -> Self {
+        self.field = if self.field.is_empty() { prefix.to_string() } else { format!("{prefix}.{}", self.field) };
+        self
+    }
+}
+
+impl std::fmt::Display for Invalid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} {}", self.field, self.why)
+    }
+}
+
+/// The outcome of a validation.
+pub type Checked = std::result::Result<(), Invalid>;
+
+/// `Ok` if `ok`, else `field` refused with the message `why()` (built only on failure).
+pub fn check(ok: bool, field: &str, why: impl FnOnce() -> String) -> Checked {
+    if ok { Ok(()) } else { Err(Invalid::new(field, why())) }
+}
+
+/// Whether `x` is finite and > 0.
+pub fn positive(x: f64) -> bool {
+    x.is_finite() && x > 0.0
+}

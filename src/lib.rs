@@ -2,11 +2,12 @@
 //! streamed live to the Rerun viewer.
 //!
 //! The physics ([`kernel`], [`physics`]) is kept apart from the machinery ([`neighbours`],
-//! [`integrate`], [`simulation`], [`record`]). A scene ([`scene::Scene`]) names its physics and
-//! the solver runs only those terms, monomorphised over the dimension and the kernel.
+//! [`smoothing`], [`solver`], [`record`]). A scene ([`scene::Scene`]) names its physics and
+//! scheme, and the solver runs only those terms, monomorphised over the dimension, the kernel and
+//! the scheme. ARCHITECTURE.md (at the top of the repository) is the map.
 //!
 //! ```no_run
-//! use blastwave::{scene::presets, simulation::{build, RunOptions}};
+//! use blastwave::{scene::presets, solver::{build, RunOptions}};
 //! let scene = presets::preset("gas-ball-2d").expect("a preset");
 //! let mut sim = build(&scene, &RunOptions::default())?;
 //! blastwave::driver::run_to_end(sim.as_mut())?;
@@ -21,8 +22,6 @@ pub mod driver;
 pub mod error;
 pub mod exact;
 pub mod frame;
-pub mod hsolve;
-pub mod integrate;
 pub mod kernel;
 pub mod neighbours;
 pub mod particles;
@@ -31,11 +30,12 @@ pub mod physics;
 pub mod record;
 pub mod reference;
 pub mod scene;
-pub mod simulation;
+pub mod smoothing;
 pub mod snapshot;
+pub mod solver;
 pub mod space;
 pub mod verify;
 
 pub use error::{Error, Result};
 pub use scene::Scene;
-pub use simulation::{RunOptions, Sim, build};
+pub use solver::{RunOptions, Sim, build};

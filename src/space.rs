@@ -7,8 +7,6 @@ use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
 pub use glam::{DVec2, DVec3};
 
-use crate::neighbours::kdtree::KdPoint;
-
 /// A position or velocity in 1, 2 or 3 dimensions.
 pub trait Vector:
     Copy
@@ -23,7 +21,6 @@ pub trait Vector:
     + AddAssign
     + SubAssign
     + Neg<Output = Self>
-    + KdPoint
     + 'static
 {
     /// Number of spatial dimensions.

@@ -1,9 +1,9 @@
 //! Conservation laws of the solver: linear and angular momentum to round-off with viscosity on,
 //! and total energy on the gas ball with viscosity off.
 
-use blastwave::physics::Viscosity;
+use blastwave::physics::{SchemeSpec, Viscosity};
 use blastwave::scene::presets::preset;
-use blastwave::simulation::{RunOptions, Sim, build};
+use blastwave::solver::{RunOptions, Sim, build};
 
 /// (|sum m v|, |sum m r x v|) and the scales they are measured against.
 fn momenta(sim: &dyn Sim) -> (f64, f64) {
@@ -28,7 +28,7 @@ fn check_momentum(name: &str, particles: u64) {
     let mut scene = preset(name).expect("preset").with_particles(particles).expect("rescale");
     scene.physics.cfl = 0.05; // 100 steps well before t_end
     scene.t_end = 3.0;
-    assert!(matches!(scene.physics.viscosity, Viscosity::MonaghanGingold { .. }), "viscosity on");
+    assert!(matches!(scene.physics.scheme.viscosity(), Viscosity::MonaghanGingold { .. }), "viscosity on");
     let mut sim = build(&scene, &RunOptions { max_steps: Some(100), ..Default::default() }).expect("build");
     for _ in 0..100 {
         sim.step().expect("step");
@@ -72,7 +72,9 @@ impl blastwave::driver::Observer for Drift {
 #[test]
 fn energy_conserved_gas_ball_2d_without_viscosity() {
     let mut scene = preset("gas-ball-2d").expect("preset").with_particles(1000).expect("rescale");
-    scene.physics.viscosity = Viscosity::None;
+    if let SchemeSpec::OriginalGradH(p) = &mut scene.physics.scheme {
+        p.viscosity = Viscosity::None;
+    }
     let mut sim = build(&scene, &RunOptions::default()).expect("build");
     let e0 = sim.diagnostics().total;
     let mut drift = Drift { e0, worst: 0.0 };

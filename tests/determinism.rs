@@ -4,7 +4,7 @@ mod common;
 
 use blastwave::neighbours::NeighbourMethod;
 use blastwave::scene::presets::preset;
-use blastwave::simulation::RunOptions;
+use blastwave::solver::RunOptions;
 
 fn snapshot(name: &str, particles: u64, threads: usize, neighbours: NeighbourMethod, steps: u64) -> String {
     let scene = preset(name).expect("preset").with_particles(particles).expect("rescale");

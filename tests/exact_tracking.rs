@@ -4,7 +4,7 @@ use blastwave::driver::Observer;
 use blastwave::exact::GasBall;
 use blastwave::frame::Frame;
 use blastwave::scene::presets::preset;
-use blastwave::simulation::{RunOptions, Sim, build};
+use blastwave::solver::{RunOptions, Sim, build};
 
 /// Radius from the mass-weighted second moment: <r^2> = R^2 d / (d + 2n + 2).
 fn moment_radius(frame: &Frame, masses: &[f64], dim: usize, n: f64) -> f64 {

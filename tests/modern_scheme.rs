@@ -6,7 +6,7 @@ mod common;
 
 use blastwave::exact::Sedov;
 use blastwave::scene::presets::preset;
-use blastwave::simulation::{RunOptions, Sim, build};
+use blastwave::solver::{RunOptions, Sim, build};
 
 fn run_to_end(name: &str, particles: u64) -> Box<dyn Sim> {
     let scene = preset(name).expect("preset").with_particles(particles).expect("rescale");
@@ -93,7 +93,7 @@ fn barotropic_runs_bitwise_unchanged_by_the_modern_scheme() {
     let cases: [(&str, u64, u64, blastwave::neighbours::NeighbourMethod, u64); 3] = [
         ("square-2d", 300, 40, blastwave::neighbours::NeighbourMethod::Kdtree, 0x1e46_e142_b6fa_588c),
         ("gas-ball-3d", 1500, 10, blastwave::neighbours::NeighbourMethod::Kdtree, 0x15cf_96c2_fc45_b5d3),
-        ("vacuum-1d", 400, 60, blastwave::neighbours::NeighbourMethod::Kdtree, 0xb9f5_e9ff_1ace_c289),
+        ("vacuum-1d", 400, 60, blastwave::neighbours::NeighbourMethod::Cells, 0xb9f5_e9ff_1ace_c289),
     ];
     for (name, n, steps, neighbours, want) in cases {
         let mut scene = preset(name).expect("preset");
@@ -103,5 +103,21 @@ fn barotropic_runs_bitwise_unchanged_by_the_modern_scheme() {
         let buf =
             common::run_snapshot(&scene, &RunOptions { neighbours, max_steps: Some(steps), ..Default::default() });
         assert_eq!(fnv1a(&buf), want, "{name}: snapshot differs from the pre-modern solver");
+    }
+}
+
+#[test]
+fn modern_presets_bitwise_unchanged_by_the_scheme_seam() {
+    // FNV-1a of the snapshots written by the solver before the loops moved behind the scheme seam
+    // (commit 7a98680), for the same runs
+    let cases: [(&str, u64, u64, u64); 3] = [
+        ("sod-1d", 400, 80, 0x68f2_e58b_d880_8ee4),
+        ("sedov-2d", 1024, 40, 0x93be_30e2_c799_5f94),
+        ("sedov-3d", 1000, 20, 0x6d22_518f_3f8a_1199),
+    ];
+    for (name, n, steps, want) in cases {
+        let scene = preset(name).expect("preset").with_particles(n).expect("rescale");
+        let buf = common::run_snapshot(&scene, &RunOptions { max_steps: Some(steps), ..Default::default() });
+        assert_eq!(fnv1a(&buf), want, "{name}: snapshot differs from the solver before the seam");
     }
 }

@@ -1,15 +1,16 @@
 //! Random scenes within the valid ranges never panic: every run ends finite, or with a specific
 //! error (bad input refused before running, or a numerical failure naming step, particle and
-//! quantity). Dimension, EOS, kernel, h method, force form, viscosity, integrator, hfact, Courant
-//! factor, region sizes, densities, counts and velocities are all drawn at random.
+//! quantity). Dimension, EOS, kernel, scheme (with its h method, viscosity and switches),
+//! integrator, hfact, Courant factor, region sizes, densities, counts and velocities are all
+//! drawn at random.
 
 use blastwave::error::Error;
-use blastwave::integrate::Integrator;
 use blastwave::kernel::KernelKind;
-use blastwave::physics::{Eos, ForceForm, HMethod, Switch, Viscosity};
+use blastwave::physics::schemes::{modern, original};
+use blastwave::physics::{Eos, Integrator, SchemeSpec, Switch, Viscosity};
 use blastwave::scene::presets::preset;
 use blastwave::scene::{Layout, Region, Scene, Shape};
-use blastwave::simulation::{RunOptions, build};
+use blastwave::solver::{RunOptions, build};
 use proptest::prelude::*;
 
 /// Steps per random run.
@@ -23,10 +24,16 @@ fn eos() -> impl Strategy<Value = Eos> {
     ]
 }
 
-fn viscosity() -> impl Strategy<Value = Viscosity> {
+fn mg_viscosity() -> impl Strategy<Value = Viscosity> + Clone {
     prop_oneof![
         Just(Viscosity::None),
         (0.0..2.0f64, 0.0..4.0f64).prop_map(|(alpha, beta)| Viscosity::MonaghanGingold { alpha, beta }),
+    ]
+}
+
+fn sv_viscosity() -> impl Strategy<Value = Viscosity> + Clone {
+    prop_oneof![
+        Just(Viscosity::None),
         (0.0..2.0f64, 0.0..4.0f64, any::<bool>(), 0u8..3).prop_map(|(alpha, beta, balsara, sw)| {
             let switch = match sw {
                 0 => Switch::None,
@@ -38,12 +45,21 @@ fn viscosity() -> impl Strategy<Value = Viscosity> {
     ]
 }
 
-fn evolved_h() -> impl Strategy<Value = HMethod> + Clone {
-    (0.0..1.0f64, 0u64..20).prop_map(|(relaxation, reset_every)| HMethod::Evolve { relaxation, reset_every })
+/// The original method or its grad-h mixture (evolved h).
+fn evolved_h() -> impl Strategy<Value = SchemeSpec> + Clone {
+    (any::<bool>(), mg_viscosity(), 0.0..1.0f64, 0u64..20).prop_map(|(grad_h, viscosity, relaxation, reset_every)| {
+        let p = original::Params { viscosity, relaxation, reset_every };
+        if grad_h { SchemeSpec::OriginalGradH(p) } else { SchemeSpec::Original(p) }
+    })
 }
 
-fn newton_raphson_h() -> impl Strategy<Value = HMethod> + Clone {
-    (1e-6..1e-2f64).prop_map(|tolerance| HMethod::NewtonRaphson { tolerance })
+/// The modern scheme or pressure–energy SPH (Newton–Raphson h); the conductivity is zeroed later
+/// for gas without an energy equation, and pressure–energy falls back to modern there.
+fn newton_raphson_h() -> impl Strategy<Value = SchemeSpec> + Clone {
+    (any::<bool>(), sv_viscosity(), 1e-6..1e-2f64, 0.0..1.5f64).prop_map(|(pe, viscosity, tolerance, conductivity)| {
+        let p = modern::Params { viscosity, tolerance, conductivity };
+        if pe { SchemeSpec::PressureEnergy(p) } else { SchemeSpec::Modern(p) }
+    })
 }
 
 /// A region: a box or a ball, lattice or random, at some scale and density, moving or not.
@@ -81,47 +97,45 @@ fn region(dim: usize) -> impl Strategy<Value = Region> {
         })
 }
 
-fn scene(h_method: impl Strategy<Value = HMethod> + Clone) -> impl Strategy<Value = Scene> {
+fn scene(scheme: impl Strategy<Value = SchemeSpec> + Clone) -> impl Strategy<Value = Scene> {
     (1usize..=3)
         .prop_flat_map(move |dim| {
             (
                 Just(dim),
                 prop::collection::vec(region(dim), 1..3),
                 eos(),
-                viscosity(),
-                h_method.clone(),
+                scheme.clone(),
                 prop_oneof![Just(KernelKind::M4), Just(KernelKind::WendlandC2), Just(KernelKind::WendlandC4)],
-                prop_oneof![Just(ForceForm::GradH), Just(ForceForm::Symmetric)],
                 prop_oneof![Just(Integrator::Leapfrog), Just(Integrator::Kdk)],
-                (prop::option::of(1.0..2.0f64), 0.05..1.0f64, 0.05..1.0f64, 0.0..1.5f64, any::<u64>()),
+                (prop::option::of(1.0..2.0f64), 0.05..1.0f64, 0.05..1.0f64, any::<u64>()),
             )
         })
-        .prop_map(
-            |(dim, regions, eos, viscosity, h_method, kernel, force, integrator, (hfact, cfl, ff, cond, seed))| {
-                let mut s = preset("square-2d").expect("preset");
-                s.name = "random".into();
-                s.dim = dim;
-                s.seed = seed;
-                s.t_end = 0.1;
-                s.regions = regions;
-                if !eos.has_energy() {
-                    for r in &mut s.regions {
-                        r.pressure = None;
-                    }
+        .prop_map(|(dim, regions, eos, mut scheme, kernel, integrator, (hfact, cfl, ff, seed))| {
+            let mut s = preset("square-2d").expect("preset");
+            s.name = "random".into();
+            s.dim = dim;
+            s.seed = seed;
+            s.t_end = 0.1;
+            s.regions = regions;
+            if !eos.has_energy() {
+                for r in &mut s.regions {
+                    r.pressure = None;
                 }
-                s.physics.eos = eos;
-                s.physics.viscosity = viscosity;
-                s.physics.h_method = h_method;
-                s.physics.kernel = kernel;
-                s.physics.force = force;
-                s.physics.integrator = integrator;
-                s.physics.hfact = hfact;
-                s.physics.cfl = cfl;
-                s.physics.force_factor = ff;
-                s.physics.conductivity = cond;
-                s
-            },
-        )
+            }
+            if !eos.has_energy()
+                && let SchemeSpec::Modern(p) | SchemeSpec::PressureEnergy(p) = scheme
+            {
+                scheme = SchemeSpec::Modern(modern::Params { conductivity: 0.0, ..p });
+            }
+            s.physics.eos = eos;
+            s.physics.scheme = scheme;
+            s.physics.kernel = kernel;
+            s.physics.integrator = integrator;
+            s.physics.hfact = hfact;
+            s.physics.cfl = cfl;
+            s.physics.force_factor = ff;
+            s
+        })
 }
 
 /// Runs `scene` for [`STEPS`] steps: it must be refused, end finite, or stop with a specific error.

@@ -5,7 +5,7 @@ mod common;
 
 use blastwave::scene::Scene;
 use blastwave::scene::presets::{PRESETS, preset};
-use blastwave::simulation::RunOptions;
+use blastwave::solver::RunOptions;
 
 #[test]
 fn every_preset_round_trips_through_toml() {

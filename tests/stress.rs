@@ -20,13 +20,13 @@
 
 use blastwave::error::Error;
 use blastwave::frame::Frame as State;
-use blastwave::kernel::CubicSpline;
 use blastwave::neighbours::NeighbourMethod;
-use blastwave::physics::{Eos, HMethod};
+use blastwave::neighbours::Point;
+use blastwave::physics::{Eos, SchemeSpec};
 use blastwave::scene::presets::preset;
 use blastwave::scene::{Layout, Region, Scene, Shape};
-use blastwave::simulation::{RunOptions, Sim, Simulation, build, evaluate};
-use blastwave::space::{DVec2, DVec3, Vector};
+use blastwave::solver::{RunOptions, Sim, Simulation, build};
+use blastwave::space::{DVec2, DVec3};
 use blastwave::verify::metrics::momentum;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -116,6 +116,11 @@ fn schemes(base: &Scene) -> Vec<(&'static str, Scene)> {
         let mut m = base.clone();
         m.physics = template.physics;
         m.physics.eos = base.physics.eos;
+        if let SchemeSpec::Modern(p) = &mut m.physics.scheme
+            && !m.physics.eos.has_energy()
+        {
+            p.conductivity = 0.0;
+        }
         out.push(("modern", m));
     }
     out
@@ -226,11 +231,11 @@ fn near_coincident_and_coincident_particles() {
         let baseline = run("plain", plain.as_mut(), 1).expect("runs").energy_rel();
         let name = format!("coincident {scheme}");
         let opts = RunOptions::default();
-        let mut sim = Simulation::<DVec2, CubicSpline>::new(&s, &opts).expect("build");
+        let mut sim = Simulation::<DVec2>::new(&s, &opts).expect("build");
         let p = &mut sim.particles;
-        p.pos[1] = p.pos[0] + DVec2::new(1e-12 * p.h[0], 0.0);
-        p.pos[3] = p.pos[2];
-        evaluate::<DVec2, CubicSpline>(&mut sim.particles, &s.physics(), opts.neighbours);
+        p[1].pos = p[0].pos + DVec2::new(1e-12 * p[0].h, 0.0);
+        p[3].pos = p[2].pos;
+        sim.refresh();
         let e = run(&name, &mut sim, 1).expect("the run stays finite");
         assert_conserved(&name, &e, baseline - 0.02, baseline + 0.02);
     }
@@ -320,11 +325,11 @@ fn cold_cloud_collapse_is_stopped_by_viscosity() {
     for (scheme, s) in schemes(&base) {
         let name = format!("cold-collapse {scheme}");
         let opts = RunOptions::default();
-        let mut sim = Simulation::<DVec2, CubicSpline>::new(&s, &opts).expect("build");
-        for i in 0..sim.particles.len() {
-            sim.particles.vel[i] = sim.particles.pos[i] * -1.0;
+        let mut sim = Simulation::<DVec2>::new(&s, &opts).expect("build");
+        for p in &mut sim.particles {
+            p.vel = p.pos * -1.0;
         }
-        evaluate::<DVec2, CubicSpline>(&mut sim.particles, &s.physics(), opts.neighbours);
+        sim.refresh();
         match run(&name, &mut sim, 1) {
             Ok(e) => {
                 assert_conserved(&name, &e, -0.99, 0.0);
@@ -343,9 +348,9 @@ fn cold_cloud_collapse_is_stopped_by_viscosity() {
     }
 }
 
-fn random_velocities<V: Vector>(sim: &mut Simulation<V, CubicSpline>, speed: f64, seed: u64) {
+fn random_velocities<V: Point>(sim: &mut Simulation<V>, speed: f64, seed: u64) {
     let mut rng = Pcg64::seed_from_u64(seed);
-    for v in sim.particles.vel.iter_mut() {
+    for v in sim.particles.iter_mut().map(|p| &mut p.vel) {
         let mut c = [0.0; 3];
         for x in c.iter_mut().take(V::DIM) {
             *x = rng.random_range(-speed..speed);
@@ -365,9 +370,9 @@ fn random_velocity_fields() {
         for (scheme, s) in schemes(&base) {
             let name = format!("random-v 2D speed {speed} {scheme}");
             let opts = RunOptions::default();
-            let mut sim = Simulation::<DVec2, CubicSpline>::new(&s, &opts).expect("build");
+            let mut sim = Simulation::<DVec2>::new(&s, &opts).expect("build");
             random_velocities(&mut sim, speed, 7);
-            evaluate::<DVec2, CubicSpline>(&mut sim.particles, &s.physics(), opts.neighbours);
+            sim.refresh();
             let e = run(&name, &mut sim, 1).expect("stays finite");
             assert_conserved(&name, &e, -loss, 1e-3);
         }
@@ -376,9 +381,9 @@ fn random_velocity_fields() {
         for (scheme, s) in schemes(&base) {
             let name = format!("random-v 3D speed {speed} {scheme}");
             let opts = RunOptions::default();
-            let mut sim = Simulation::<DVec3, CubicSpline>::new(&s, &opts).expect("build");
+            let mut sim = Simulation::<DVec3>::new(&s, &opts).expect("build");
             random_velocities(&mut sim, speed, 8);
-            evaluate::<DVec3, CubicSpline>(&mut sim.particles, &s.physics(), opts.neighbours);
+            sim.refresh();
             let e = run(&name, &mut sim, 1).expect("stays finite");
             assert_conserved(&name, &e, -loss, 1e-3);
         }
@@ -394,8 +399,8 @@ fn random_velocity_fields() {
 #[test]
 fn scale_invariance() {
     for (scheme, mut base) in schemes(&square("scale")) {
-        if let HMethod::NewtonRaphson { .. } = base.physics.h_method {
-            base.physics.h_method = HMethod::NewtonRaphson { tolerance: 1e-12 };
+        if let SchemeSpec::Modern(p) = &mut base.physics.scheme {
+            p.tolerance = 1e-12;
         }
         let name = format!("scale {scheme}");
         let mut big = base.clone();

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use blastwave::bench;
-use blastwave::simulation::RunOptions;
+use blastwave::solver::RunOptions;
 use blastwave::verify::{self, CASES};
 
 /// Test resolution of each case (particles): a few seconds each at the test profile.

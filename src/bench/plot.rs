@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::verify::CASES;
 
 /// Colours of the variants in the plot (in [`VARIANTS`] order).
-const COLOURS: [RGBColor; 8] = [
+const COLOURS: [RGBColor; 12] = [
     RGBColor(0, 0, 0),
     RGBColor(213, 94, 0),
     RGBColor(0, 114, 178),
@@ -20,6 +20,10 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(230, 159, 0),
     RGBColor(86, 180, 233),
     RGBColor(120, 120, 120),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
 
 /// Registers the embedded DejaVu Sans as plotters' "sans-serif" (once; later calls are no-ops).

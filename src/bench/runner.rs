@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::variants::VARIANTS;
 use crate::error::{Error, Result};
-use crate::simulation::RunOptions;
+use crate::solver::RunOptions;
 use crate::verify::{self, Case, Outcome};
 
 /// Resolutions of a case: `levels` particle counts, the spacing shrinking by

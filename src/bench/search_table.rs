@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::neighbours::NeighbourMethod;
 use crate::scene::presets;
-use crate::simulation::{RunOptions, build};
+use crate::solver::{RunOptions, build};
 
 /// The original study's times (s) for N = 1000, 2000, 5000 in 2D: (brute force, cell list).
 /// The brute-force run at 5000 was stopped after 9 minutes.

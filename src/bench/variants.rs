@@ -1,12 +1,12 @@
 //! The variants of the method that the benchmark runs every case in: the preset as it is, the
 //! original method and the modern scheme as wholes, and one setting changed at a time.
 
-use crate::integrate::Integrator;
 use crate::kernel::KernelKind;
 use crate::neighbours::NeighbourMethod;
-use crate::physics::{ForceForm, HMethod, Viscosity};
+use crate::physics::schemes::{modern, original};
+use crate::physics::{Integrator, SchemeSpec, Viscosity};
 use crate::scene::{Scene, presets};
-use crate::simulation::RunOptions;
+use crate::solver::RunOptions;
 
 /// A variant of the method: a change to a case's preset scene and run options.
 #[derive(Clone, Copy, Debug)]
@@ -28,13 +28,18 @@ pub const VARIANTS: &[Variant] = &[
     Variant { name: "preset", what: "the case's preset as it is (kd-tree)", apply: |_, _| Ok(()) },
     Variant {
         name: "original",
-        what: "the original method: M4, symmetric force, evolved h, Monaghan–Gingold viscosity, original leapfrog",
+        what: "the original method: M4, evolved h, Monaghan–Gingold viscosity, symmetric force, original leapfrog",
         apply: original,
     },
     Variant {
         name: "modern",
         what: "the modern scheme: Newton–Raphson h, grad-h force, Cullen–Dehnen switch, conductivity, KDK",
         apply: modern,
+    },
+    Variant {
+        name: "pressure-energy",
+        what: "pressure-energy SPH (Hopkins 2013) with the modern scheme's viscosity and h (ideal-gas cases)",
+        apply: pressure_energy,
     },
     Variant {
         name: "kernel=wendland-c2",
@@ -86,26 +91,47 @@ pub const VARIANTS: &[Variant] = &[
     },
 ];
 
-/// The original method's numerics (DESIGN 2), keeping the scene's EOS (an ideal-gas case keeps
-/// its energy equation, without conductivity).
+/// The original method's numerics (DESIGN 2: M4, hfact 1.2, evolved h, Monaghan–Gingold
+/// viscosity, the symmetric force, the original leapfrog), keeping the scene's EOS (an ideal-gas
+/// case keeps its energy equation).
 fn original(s: &mut Scene, _: &mut RunOptions) -> std::result::Result<(), String> {
     let p = &mut s.physics;
     p.kernel = KernelKind::M4;
     p.hfact = Some(1.2);
-    p.force = ForceForm::Symmetric;
-    p.h_method = HMethod::default();
-    p.viscosity = Viscosity::MonaghanGingold { alpha: 1.0, beta: 2.0 };
+    p.scheme = SchemeSpec::Original(original::Params {
+        viscosity: Viscosity::MonaghanGingold { alpha: 1.0, beta: 2.0 },
+        ..Default::default()
+    });
     p.integrator = Integrator::Leapfrog;
-    p.conductivity = 0.0;
     Ok(())
 }
 
 /// The modern scheme as the presets define it (the physics of `sedov-2d`), keeping the scene's
-/// EOS (conductivity only acts on an ideal gas).
+/// EOS (without an energy equation there is nothing to conduct: conductivity 0).
 fn modern(s: &mut Scene, _: &mut RunOptions) -> std::result::Result<(), String> {
     let template = presets::preset("sedov-2d").ok_or("the modern scheme's preset (sedov-2d) is not available yet")?;
     let eos = s.physics.eos;
     s.physics = template.physics;
     s.physics.eos = eos;
+    if let SchemeSpec::Modern(p) = &mut s.physics.scheme
+        && !eos.has_energy()
+    {
+        p.conductivity = 0.0;
+    }
+    Ok(())
+}
+
+/// Pressure–energy SPH with the modern scheme's parameters (ideal-gas cases only).
+fn pressure_energy(s: &mut Scene, o: &mut RunOptions) -> std::result::Result<(), String> {
+    if !s.physics.eos.has_energy() {
+        return Err("pressure-energy SPH needs an ideal gas".into());
+    }
+    if !matches!(s.physics.scheme, SchemeSpec::Modern(_)) {
+        modern(s, o)?;
+    }
+    if let SchemeSpec::Modern(p) = s.physics.scheme {
+        let p: modern::Params = p;
+        s.physics.scheme = SchemeSpec::PressureEnergy(p);
+    }
     Ok(())
 }

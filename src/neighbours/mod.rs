@@ -15,8 +15,16 @@ use rayon::prelude::*;
 
 use crate::space::Vector;
 
+use kdtree::KdPoint;
+
+/// A position the searches can index: a [`Vector`] of 1, 2 or 3 dimensions that the kd-tree
+/// knows (the solver is generic over it).
+pub trait Point: Vector + KdPoint {}
+
+impl<V: Vector + KdPoint> Point for V {}
+
 /// Which neighbour search to use.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum NeighbourMethod {
     /// kiddo kd-tree, rebuilt every step.
@@ -178,7 +186,7 @@ pub(crate) fn build_rows_with<S>(
 }
 
 /// Gather lists: for each i, every j (i included) with |r_i - r_j| < radius_i.
-pub fn gather<V: Vector>(method: NeighbourMethod, pos: &[V], radius: &[f64]) -> NeighbourList {
+pub fn gather<V: Point>(method: NeighbourMethod, pos: &[V], radius: &[f64]) -> NeighbourList {
     match method {
         NeighbourMethod::Kdtree => gather_kdtree(pos, radius),
         NeighbourMethod::Cells => cells::gather(pos, radius),
@@ -188,7 +196,7 @@ pub fn gather<V: Vector>(method: NeighbourMethod, pos: &[V], radius: &[f64]) -> 
 
 /// Gather rows for a few particles only (`subset`, with their own radii), by kd-tree: used to
 /// retry the smoothing-length solve of the particles whose first search was too small.
-pub fn gather_subset<V: Vector>(pos: &[V], subset: &[(usize, f64)]) -> Vec<Vec<u32>> {
+pub fn gather_subset<V: Point>(pos: &[V], subset: &[(usize, f64)]) -> Vec<Vec<u32>> {
     let Some(tree) = V::build_tree(pos) else {
         return vec![Vec::new(); subset.len()];
     };
@@ -213,7 +221,7 @@ pub fn gather_subset<V: Vector>(pos: &[V], subset: &[(usize, f64)]) -> Vec<Vec<u
         .collect()
 }
 
-fn gather_kdtree<V: Vector>(pos: &[V], radius: &[f64]) -> NeighbourList {
+fn gather_kdtree<V: Point>(pos: &[V], radius: &[f64]) -> NeighbourList {
     let Some(tree) = V::build_tree(pos) else {
         return NeighbourList { offsets: vec![0], indices: Vec::new() };
     };
@@ -241,7 +249,7 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_pcg::Pcg64;
 
-    fn random_set<V: Vector>(n: usize, seed: u64, clustered: bool, multiscale: bool) -> (Vec<V>, Vec<f64>) {
+    fn random_set<V: Point>(n: usize, seed: u64, clustered: bool, multiscale: bool) -> (Vec<V>, Vec<f64>) {
         let mut rng = Pcg64::seed_from_u64(seed);
         let mut pos = Vec::with_capacity(n);
         let mut rad = Vec::with_capacity(n);
@@ -263,7 +271,7 @@ mod tests {
         (pos, rad)
     }
 
-    fn agree<V: Vector>() {
+    fn agree<V: Point>() {
         for (seed, clustered, multi) in [(1, false, false), (2, true, false), (3, true, true), (4, false, true)] {
             let (pos, rad) = random_set::<V>(700, seed, clustered, multi);
             let b = gather(NeighbourMethod::Brute, &pos, &rad);

@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Checked, check, positive};
+
 /// Equation of state (units: pressure = density * velocity^2).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -27,6 +29,32 @@ pub enum Eos {
 }
 
 impl Eos {
+    /// Checks the parameters (fields named relative to the EOS: `k`, `gamma`, `sound_speed`).
+    pub fn validate(&self) -> Checked {
+        match *self {
+            Eos::Barotropic { k, gamma } => {
+                check(positive(k), "k", || format!("must be positive and finite (got {k})"))?;
+                check(gamma.is_finite() && gamma > 1.0, "gamma", || {
+                    format!("must be > 1 for a polytrope (got {gamma})")
+                })
+            }
+            Eos::IdealGas { gamma } => {
+                check(gamma.is_finite() && gamma > 1.0, "gamma", || format!("must be > 1 (got {gamma})"))
+            }
+            Eos::Isothermal { sound_speed } => check(positive(sound_speed), "sound_speed", || {
+                format!("must be positive and finite (got {sound_speed})")
+            }),
+        }
+    }
+
+    /// The adiabatic index, where the EOS has one.
+    pub fn gamma(&self) -> Option<f64> {
+        match *self {
+            Eos::Barotropic { gamma, .. } | Eos::IdealGas { gamma } => Some(gamma),
+            Eos::Isothermal { .. } => None,
+        }
+    }
+
     /// Whether the internal-energy equation is integrated.
     pub fn has_energy(&self) -> bool {
         matches!(self, Eos::IdealGas { .. })

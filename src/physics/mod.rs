@@ -1,75 +1,120 @@
-//! The physics: equations of state, artificial viscosity, the density and force pair passes.
-//! Everything here is pure arithmetic on particle arrays; the neighbour search, the time
-//! integration and the recording live elsewhere.
+//! The physics: equations of state, artificial viscosity and its switches, and the hydro
+//! schemes (each in its own folder under [`schemes`], behind the [`scheme::Scheme`] seam).
+//! Everything here is pure arithmetic on one particle or one pair; the neighbour search, the
+//! loops, the time integration and the recording live elsewhere and are not imported here.
 //!
 //! References: Monaghan (1992), ARA&A 30, 543; Price (2012), JCP 231, 759;
 //! Springel & Hernquist (2002), MNRAS 333, 649.
 
-pub mod density;
 pub mod eos;
-pub mod force;
+pub mod scheme;
+pub mod schemes;
 pub mod viscosity;
 
 pub use eos::Eos;
-
+pub use scheme::{DensitySum, Scheme, Smoothing};
+pub use schemes::SchemeSpec;
 pub use viscosity::{Switch, Viscosity};
 
 use serde::{Deserialize, Serialize};
 
-/// How smoothing lengths are found.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum HMethod {
-    /// The original method: dh/dt = -(h / (rho d)) sum_j m_j v_ij . grad_i W_ij, kept stable by
-    /// relaxing h toward hfact (m / rho)^(1/d) by `relaxation` (a fraction, 0..1) every step and,
-    /// if `reset_every` > 0, a hard reset to that value every `reset_every` steps.
-    Evolve {
-        /// Fraction of the gap to hfact (m/rho)^(1/d) closed each step (dimensionless, 0..1).
-        relaxation: f64,
-        /// Hard reset period in steps (0: never).
-        reset_every: u64,
-    },
-    /// The modern method: solve rho_i(h_i) h_i^d = m_i hfact^d by Newton–Raphson with a
-    /// bisection fallback, to |dh/h| < `tolerance` (Price 2012, section 2.3).
-    NewtonRaphson {
-        /// Convergence of h (dimensionless; 1e-4 is the field's usual choice).
-        tolerance: f64,
-    },
+use crate::error::{Checked, check, positive};
+use crate::kernel::KernelKind;
+
+/// Weight of the approach speed in the signal speed (beta / 2 of Monaghan 1997 with beta = 3).
+pub const APPROACH_WEIGHT: f64 = 1.5;
+
+/// Floor on Omega. A particle with few neighbours has Omega near 0 (for the self term alone it
+/// is exactly 0), which would blow up its pressure force; an isolated particle gets Omega = 1.
+pub const OMEGA_MIN: f64 = 0.2;
+
+/// The grad-h factor Omega_i = 1 + h_i / (d rho_i) d rho_i / d h_i (Price 2012, eq. 104, in the
+/// form of Springel & Hernquist 2002, eq. 8), floored at [`OMEGA_MIN`]; 1 for a particle alone.
+#[inline]
+pub fn omega(h: f64, dim: usize, s: &DensitySum) -> f64 {
+    if s.count > 1 { (1.0 + h / (dim as f64 * s.rho) * s.drho_dh).max(OMEGA_MIN) } else { 1.0 }
 }
 
-impl Default for HMethod {
-    fn default() -> Self {
-        HMethod::Evolve { relaxation: 0.05, reset_every: 0 }
-    }
+/// dh/dt = -(h / (rho d)) sum_j m_j v_ij . grad_i W_ij (the continuity equation for h ∝
+/// rho^(-1/d)); `divv` = sum_j m_j dW_ij/dr v_ij . r_ij / r.
+#[inline]
+pub fn dh_dt(h: f64, rho: f64, dim: usize, divv: f64) -> f64 {
+    h / (rho * dim as f64) * -divv
 }
 
-/// Form of the pressure force.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ForceForm {
-    /// P_i/(Omega_i rho_i^2) grad W(h_i) + P_j/(Omega_j rho_j^2) grad W(h_j) with the grad-h term
-    /// Omega (Springel & Hernquist 2002; Price 2012, eq. 121): consistent with the density sum,
-    /// so energy is conserved to the time-integration error.
-    #[default]
-    GradH,
-    /// The original (P_i/rho_i^2 + P_j/rho_j^2) grad Wbar_ij with the averaged kernel gradient
-    /// (Hernquist & Katz 1989), Omega = 1.
-    Symmetric,
-}
-
-/// The scene's physics, as the solver needs it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The physics of a scene (`[physics]`): the gas, the kernel, the scheme, the integrator and the
+/// timestep criteria.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Physics {
     /// Equation of state.
     pub eos: Eos,
-    /// h = hfact (m / rho)^(1/d) (dimensionless).
-    pub hfact: f64,
-    /// Artificial viscosity.
-    pub viscosity: Viscosity,
-    /// Smoothing-length method.
-    pub h_method: HMethod,
-    /// Form of the pressure force.
-    pub force: ForceForm,
-    /// Artificial conductivity alpha_u (ideal gas only; 0 = off).
-    pub conductivity: f64,
+    /// Smoothing kernel.
+    #[serde(default)]
+    pub kernel: KernelKind,
+    /// h = hfact (m/rho)^(1/d) (dimensionless); default from the kernel (1.2 for M4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hfact: Option<f64>,
+    /// Time integrator.
+    #[serde(default)]
+    pub integrator: Integrator,
+    /// Courant factor C_cfl in dt = C_cfl h / v_sig (dimensionless).
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// Force factor C_force in dt = C_force sqrt(h / |a|) (dimensionless).
+    #[serde(default = "default_force_factor")]
+    pub force_factor: f64,
+    /// Energy factor C_u in dt = C_u u / |du/dt| for cooling particles (ideal gas; dimensionless).
+    #[serde(default = "default_energy_factor")]
+    pub energy_factor: f64,
+    /// The hydro scheme and its parameters.
+    pub scheme: SchemeSpec,
+}
+
+fn default_cfl() -> f64 {
+    0.3
+}
+fn default_force_factor() -> f64 {
+    0.25
+}
+fn default_energy_factor() -> f64 {
+    0.3
+}
+
+/// Time integrator of a scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// The original leapfrog (a midpoint scheme; two force evaluations a step).
+    #[default]
+    Leapfrog,
+    /// Kick–drift–kick leapfrog (one force evaluation a step).
+    Kdk,
+}
+
+impl Physics {
+    /// hfact, defaulting to the kernel's.
+    pub fn hfact(&self) -> f64 {
+        self.hfact.unwrap_or_else(|| self.kernel.default_hfact())
+    }
+
+    /// The timestep factors.
+    pub fn timestep_factors(&self) -> scheme::TimestepFactors {
+        scheme::TimestepFactors { cfl: self.cfl, force: self.force_factor, energy: self.energy_factor }
+    }
+
+    /// Checks every field (names relative to `[physics]`).
+    pub fn validate(&self) -> Checked {
+        self.eos.validate().map_err(|e| e.within("eos"))?;
+        if let Some(hf) = self.hfact {
+            check(positive(hf) && hf < 10.0, "hfact", || format!("must be in (0, 10) (got {hf})"))?;
+        }
+        let cfl = self.cfl;
+        check(positive(cfl) && cfl <= 1.0, "cfl", || format!("must be in (0, 1] (got {cfl})"))?;
+        let ff = self.force_factor;
+        check(positive(ff), "force_factor", || format!("must be positive and finite (got {ff})"))?;
+        let ef = self.energy_factor;
+        check(positive(ef), "energy_factor", || format!("must be positive and finite (got {ef})"))?;
+        self.scheme.validate(&self.eos).map_err(|e| e.within("scheme"))
+    }
 }

@@ -11,6 +11,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Checked, check, positive};
+
 /// eta^2 in mu_ij: keeps the denominator finite for close pairs (Monaghan 1992).
 pub const ETA2: f64 = 0.01;
 
@@ -73,6 +75,23 @@ pub enum Switch {
 }
 
 impl Viscosity {
+    /// Checks the coefficients (fields named relative to the viscosity).
+    pub fn validate(&self) -> Checked {
+        let coefficients = |alpha: f64, beta: f64| {
+            check(alpha.is_finite() && alpha >= 0.0 && beta.is_finite() && beta >= 0.0, "", || {
+                format!("alpha and beta must be finite and >= 0 (got {alpha}, {beta})")
+            })
+        };
+        match *self {
+            Viscosity::None => Ok(()),
+            Viscosity::MonaghanGingold { alpha, beta } => coefficients(alpha, beta),
+            Viscosity::SignalVelocity { alpha, beta, switch, .. } => {
+                coefficients(alpha, beta)?;
+                switch.validate().map_err(|e| e.within("switch"))
+            }
+        }
+    }
+
     /// Whether any viscous term is evaluated.
     pub fn is_on(&self) -> bool {
         !matches!(self, Viscosity::None)
@@ -95,6 +114,21 @@ impl Viscosity {
                     alpha.max(alpha_min)
                 }
             },
+        }
+    }
+}
+
+impl Switch {
+    /// Checks the bounds and the decay constant (fields named relative to the switch).
+    pub fn validate(&self) -> Checked {
+        match *self {
+            Switch::None => Ok(()),
+            Switch::MorrisMonaghan1997 { alpha_min, alpha_max, decay }
+            | Switch::CullenDehnen2010 { alpha_min, alpha_max, decay } => check(
+                alpha_min >= 0.0 && alpha_max >= alpha_min && alpha_max.is_finite() && positive(decay),
+                "",
+                || "needs 0 <= alpha_min <= alpha_max and decay > 0".to_string(),
+            ),
         }
     }
 }

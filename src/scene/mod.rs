@@ -7,10 +7,8 @@ pub mod presets;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
-use crate::integrate::Integrator;
-use crate::kernel::KernelKind;
-use crate::physics::{Eos, ForceForm, HMethod, Physics, Switch, Viscosity};
+use crate::error::{Checked, Error, Invalid, Result, check, positive};
+use crate::physics::{Eos, Physics};
 use crate::space::unit_ball_volume;
 
 /// A complete scene.
@@ -30,7 +28,7 @@ pub struct Scene {
     #[serde(default)]
     pub seed: u64,
     /// Physics of the scene.
-    pub physics: PhysicsSpec,
+    pub physics: Physics,
     /// Particle regions; where regions overlap, the later one wins.
     #[serde(rename = "region")]
     pub regions: Vec<Region>,
@@ -51,57 +49,6 @@ pub struct Blast {
     pub energy: f64,
     /// Where (dim components).
     pub center: Vec<f64>,
-}
-
-/// The physics block of a scene file.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PhysicsSpec {
-    /// Equation of state.
-    pub eos: Eos,
-    /// Smoothing kernel.
-    #[serde(default)]
-    pub kernel: KernelKind,
-    /// h = hfact (m/rho)^(1/d); default from the kernel (1.2 for M4).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub hfact: Option<f64>,
-    /// Artificial viscosity.
-    #[serde(default = "default_viscosity")]
-    pub viscosity: Viscosity,
-    /// How h is found.
-    #[serde(default)]
-    pub h_method: HMethod,
-    /// Form of the pressure force (`grad-h` or the original `symmetric`).
-    #[serde(default)]
-    pub force: ForceForm,
-    /// Time integrator.
-    #[serde(default)]
-    pub integrator: Integrator,
-    /// Courant factor C_cfl in dt = C_cfl h / v_sig (dimensionless).
-    #[serde(default = "default_cfl")]
-    pub cfl: f64,
-    /// Force factor C_force in dt = C_force sqrt(h / |a|) (dimensionless).
-    #[serde(default = "default_force_factor")]
-    pub force_factor: f64,
-    /// Energy factor C_u in dt = C_u u / |du/dt| for cooling particles (ideal gas; dimensionless).
-    #[serde(default = "default_energy_factor")]
-    pub energy_factor: f64,
-    /// Artificial conductivity alpha_u (Price 2008; ideal gas only, 0 = off; dimensionless).
-    #[serde(default)]
-    pub conductivity: f64,
-}
-
-fn default_viscosity() -> Viscosity {
-    Viscosity::MonaghanGingold { alpha: 1.0, beta: 2.0 }
-}
-fn default_cfl() -> f64 {
-    0.3
-}
-fn default_force_factor() -> f64 {
-    0.25
-}
-fn default_energy_factor() -> f64 {
-    0.3
 }
 
 /// A region of gas.
@@ -298,21 +245,9 @@ impl Scene {
         out
     }
 
-    /// The physics the solver runs, with defaults resolved.
-    pub fn physics(&self) -> Physics {
-        Physics {
-            eos: self.physics.eos,
-            hfact: self.hfact(),
-            viscosity: self.physics.viscosity,
-            h_method: self.physics.h_method,
-            force: self.physics.force,
-            conductivity: if self.physics.eos.has_energy() { self.physics.conductivity } else { 0.0 },
-        }
-    }
-
     /// hfact, defaulting to the kernel's.
     pub fn hfact(&self) -> f64 {
-        self.physics.hfact.unwrap_or_else(|| self.physics.kernel.default_hfact())
+        self.physics.hfact()
     }
 
     /// Estimated particle count (exact for random layouts, to a few percent for lattices),
@@ -346,205 +281,10 @@ impl Scene {
         Ok(s)
     }
 
-    /// Checks every field; the error names the first bad one.
+    /// Checks every field; the error names the first bad one (its TOML path).
     pub fn validate(&self) -> Result<()> {
-        let bad = |field: &str, why: &str| Err(Error::input(format!("scene '{}': {field} {why}", self.name)));
-        let pos_finite = |x: f64| x.is_finite() && x > 0.0;
-        if self.name.trim().is_empty() || self.name.contains('/') {
-            return bad("name", "must be non-empty and contain no '/'");
-        }
-        if !(1..=3).contains(&self.dim) {
-            return bad("dim", &format!("must be 1, 2 or 3 (got {})", self.dim));
-        }
-        if !pos_finite(self.t_end) {
-            return bad("t_end", &format!("must be positive and finite (got {})", self.t_end));
-        }
-        let ph = &self.physics;
-        match ph.eos {
-            Eos::Barotropic { k, gamma } => {
-                if !pos_finite(k) {
-                    return bad("physics.eos.k", &format!("must be positive and finite (got {k})"));
-                }
-                if !(gamma.is_finite() && gamma > 1.0) {
-                    return bad("physics.eos.gamma", &format!("must be > 1 for a polytrope (got {gamma})"));
-                }
-            }
-            Eos::IdealGas { gamma } => {
-                if !(gamma.is_finite() && gamma > 1.0) {
-                    return bad("physics.eos.gamma", &format!("must be > 1 (got {gamma})"));
-                }
-            }
-            Eos::Isothermal { sound_speed } => {
-                if !pos_finite(sound_speed) {
-                    return bad("physics.eos.sound_speed", &format!("must be positive and finite (got {sound_speed})"));
-                }
-            }
-        }
-        if let Some(hf) = ph.hfact
-            && !(pos_finite(hf) && hf < 10.0)
-        {
-            return bad("physics.hfact", &format!("must be in (0, 10) (got {hf})"));
-        }
-        if !(pos_finite(ph.cfl) && ph.cfl <= 1.0) {
-            return bad("physics.cfl", &format!("must be in (0, 1] (got {})", ph.cfl));
-        }
-        if !pos_finite(ph.force_factor) {
-            return bad("physics.force_factor", &format!("must be positive and finite (got {})", ph.force_factor));
-        }
-        if let Viscosity::MonaghanGingold { alpha, beta } = ph.viscosity
-            && !(alpha.is_finite() && alpha >= 0.0 && beta.is_finite() && beta >= 0.0)
-        {
-            return bad("physics.viscosity", &format!("alpha and beta must be finite and >= 0 (got {alpha}, {beta})"));
-        }
-        match ph.h_method {
-            HMethod::Evolve { relaxation, .. } => {
-                if !(relaxation.is_finite() && (0.0..=1.0).contains(&relaxation)) {
-                    return bad("physics.h_method.relaxation", &format!("must be in [0, 1] (got {relaxation})"));
-                }
-            }
-            HMethod::NewtonRaphson { tolerance } => {
-                if !(tolerance.is_finite() && tolerance > 0.0 && tolerance <= 0.1) {
-                    return bad("physics.h_method.tolerance", &format!("must be in (0, 0.1] (got {tolerance})"));
-                }
-            }
-        }
-        if let Viscosity::SignalVelocity { alpha, beta, switch, .. } = ph.viscosity {
-            if !(alpha.is_finite() && alpha >= 0.0 && beta.is_finite() && beta >= 0.0) {
-                return bad(
-                    "physics.viscosity",
-                    &format!("alpha and beta must be finite and >= 0 (got {alpha}, {beta})"),
-                );
-            }
-            if let Switch::MorrisMonaghan1997 { alpha_min, alpha_max, decay }
-            | Switch::CullenDehnen2010 { alpha_min, alpha_max, decay } = switch
-                && !(alpha_min >= 0.0 && alpha_max >= alpha_min && alpha_max.is_finite() && pos_finite(decay))
-            {
-                return bad("physics.viscosity.switch", "needs 0 <= alpha_min <= alpha_max and decay > 0");
-            }
-        }
-        if !(ph.conductivity.is_finite() && ph.conductivity >= 0.0) {
-            return bad("physics.conductivity", &format!("must be finite and >= 0 (got {})", ph.conductivity));
-        }
-        if !pos_finite(ph.energy_factor) {
-            return bad("physics.energy_factor", &format!("must be positive and finite (got {})", ph.energy_factor));
-        }
-        if let Some(b) = &self.blast {
-            if !ph.eos.has_energy() {
-                return bad("blast", "needs an ideal-gas EOS (it deposits internal energy)");
-            }
-            if !pos_finite(b.energy) {
-                return bad("blast.energy", &format!("must be positive and finite (got {})", b.energy));
-            }
-            if b.center.len() != self.dim || b.center.iter().any(|c| !c.is_finite()) {
-                return bad("blast.center", &format!("must have {} finite components", self.dim));
-            }
-        }
-        if self.regions.is_empty() {
-            return bad("region", "list is empty: a scene needs at least one [[region]]");
-        }
-        for (k, r) in self.regions.iter().enumerate() {
-            let f = |name: &str| format!("region[{k}].{name}");
-            let check_vec = |name: &str, v: &[f64]| -> Result<()> {
-                if v.len() != self.dim {
-                    return Err(Error::input(format!(
-                        "scene '{}': {} must have {} components (got {})",
-                        self.name,
-                        f(name),
-                        self.dim,
-                        v.len()
-                    )));
-                }
-                if v.iter().any(|x| !x.is_finite()) {
-                    return Err(Error::input(format!("scene '{}': {} must be finite", self.name, f(name))));
-                }
-                Ok(())
-            };
-            match &r.shape {
-                Shape::Box { min, max } => {
-                    check_vec("shape.min", min)?;
-                    check_vec("shape.max", max)?;
-                    if min.iter().zip(max).any(|(a, b)| b <= a) {
-                        return bad(&f("shape"), "must have max > min in every component");
-                    }
-                }
-                Shape::Ball { center, radius } => {
-                    check_vec("shape.center", center)?;
-                    if !pos_finite(*radius) {
-                        return bad(&f("shape.radius"), &format!("must be positive and finite (got {radius})"));
-                    }
-                }
-                Shape::Ellipsoid { center, semi_axes } => {
-                    check_vec("shape.center", center)?;
-                    check_vec("shape.semi_axes", semi_axes)?;
-                    if semi_axes.iter().any(|a| *a <= 0.0) {
-                        return bad(&f("shape.semi_axes"), "must be positive");
-                    }
-                }
-            }
-            match r.layout {
-                Layout::Lattice { spacing } => {
-                    if !pos_finite(spacing) {
-                        return bad(&f("layout.spacing"), &format!("must be positive and finite (got {spacing})"));
-                    }
-                }
-                Layout::Random { count } => {
-                    if count == 0 {
-                        return bad(&f("layout.count"), "must be at least 1");
-                    }
-                }
-            }
-            if !pos_finite(r.density) {
-                return bad(&f("density"), &format!("must be positive and finite (got {})", r.density));
-            }
-            if !r.velocity.is_empty() {
-                check_vec("velocity", &r.velocity)?;
-            }
-            if let Some(RadialProfile::Polytrope { index }) = r.profile {
-                if !matches!(r.shape, Shape::Ball { .. } | Shape::Ellipsoid { .. }) {
-                    return bad(&f("profile"), "needs a ball or ellipsoid shape");
-                }
-                if !pos_finite(index) {
-                    return bad(&f("profile.index"), &format!("must be positive and finite (got {index})"));
-                }
-            }
-            match (ph.eos.has_energy(), r.pressure) {
-                (true, None) => return bad(&f("pressure"), "is required for an ideal gas"),
-                (true, Some(p)) if !(p.is_finite() && p >= 0.0) => {
-                    return bad(&f("pressure"), &format!("must be finite and >= 0 (got {p})"));
-                }
-                (false, Some(_)) => {
-                    return bad(&f("pressure"), "only applies to an ideal gas (P follows from the EOS)");
-                }
-                _ => {}
-            }
-        }
-        match &self.exact {
-            Some(ExactSpec::GasBall { rho_c0, r0 }) if !(pos_finite(*rho_c0) && pos_finite(*r0)) => {
-                return bad("exact", "gas-ball needs positive rho_c0 and r0");
-            }
-            Some(ExactSpec::GasBall { .. } | ExactSpec::PlanarRelease { .. })
-                if !matches!(ph.eos, Eos::Barotropic { .. }) =>
-            {
-                return bad("exact", "this exact solution needs a barotropic EOS");
-            }
-            Some(ExactSpec::PlanarRelease { rho0, x0 }) if !(pos_finite(*rho0) && x0.is_finite()) => {
-                return bad("exact", "planar-release needs positive rho0 and finite x0");
-            }
-            Some(ExactSpec::Riemann { .. } | ExactSpec::Sedov { .. }) if !ph.eos.has_energy() => {
-                return bad("exact", "this exact solution needs an ideal-gas EOS");
-            }
-            Some(ExactSpec::Riemann { .. }) if self.dim != 1 => {
-                return bad("exact", "a Riemann problem needs dim = 1");
-            }
-            Some(ExactSpec::Sedov { energy, rho0 }) if !(pos_finite(*energy) && pos_finite(*rho0)) => {
-                return bad("exact", "sedov needs positive energy and rho0");
-            }
-            _ => {}
-        }
+        self.check().map_err(|e| Error::input(format!("scene '{}': {e}", self.name)))?;
         let n = self.estimated_particles();
-        if n < 0.5 {
-            return bad("region", "layouts give no particles (spacing larger than the shapes?)");
-        }
         let limit = available_memory_bytes() / BYTES_PER_PARTICLE;
         if !n.is_finite() || n > limit as f64 {
             return Err(Error::input(format!(
@@ -555,6 +295,138 @@ impl Scene {
             )));
         }
         Ok(())
+    }
+
+    /// The checks of [`Scene::validate`], each type checking itself.
+    fn check(&self) -> Checked {
+        check(!self.name.trim().is_empty() && !self.name.contains('/'), "name", || {
+            "must be non-empty and contain no '/'".to_string()
+        })?;
+        check((1..=3).contains(&self.dim), "dim", || format!("must be 1, 2 or 3 (got {})", self.dim))?;
+        check(positive(self.t_end), "t_end", || format!("must be positive and finite (got {})", self.t_end))?;
+        self.physics.validate().map_err(|e| e.within("physics"))?;
+        let eos = &self.physics.eos;
+        if let Some(b) = &self.blast {
+            b.validate(self.dim, eos).map_err(|e| e.within("blast"))?;
+        }
+        check(!self.regions.is_empty(), "region", || {
+            "list is empty: a scene needs at least one [[region]]".to_string()
+        })?;
+        for (k, r) in self.regions.iter().enumerate() {
+            r.validate(self.dim, eos).map_err(|e| e.within(&format!("region[{k}]")))?;
+        }
+        if let Some(x) = &self.exact {
+            x.validate(self.dim, eos).map_err(|e| e.within("exact"))?;
+        }
+        check(self.estimated_particles() >= 0.5, "region", || {
+            "layouts give no particles (spacing larger than the shapes?)".to_string()
+        })
+    }
+}
+
+/// Checks that `v` has `dim` finite components.
+fn check_vector(field: &str, v: &[f64], dim: usize) -> Checked {
+    check(v.len() == dim, field, || format!("must have {dim} components (got {})", v.len()))?;
+    check(v.iter().all(|x| x.is_finite()), field, || "must be finite".to_string())
+}
+
+impl Blast {
+    /// Checks the blast of a `dim`-dimensional scene of EOS `eos`.
+    pub fn validate(&self, dim: usize, eos: &Eos) -> Checked {
+        check(eos.has_energy(), "", || "needs an ideal-gas EOS (it deposits internal energy)".to_string())?;
+        check(positive(self.energy), "energy", || format!("must be positive and finite (got {})", self.energy))?;
+        check(self.center.len() == dim && self.center.iter().all(|c| c.is_finite()), "center", || {
+            format!("must have {dim} finite components")
+        })
+    }
+}
+
+impl Shape {
+    /// Checks the shape's components and extents in `dim` dimensions.
+    pub fn validate(&self, dim: usize) -> Checked {
+        match self {
+            Shape::Box { min, max } => {
+                check_vector("min", min, dim)?;
+                check_vector("max", max, dim)?;
+                check(min.iter().zip(max).all(|(a, b)| b > a), "", || {
+                    "must have max > min in every component".to_string()
+                })
+            }
+            Shape::Ball { center, radius } => {
+                check_vector("center", center, dim)?;
+                check(positive(*radius), "radius", || format!("must be positive and finite (got {radius})"))
+            }
+            Shape::Ellipsoid { center, semi_axes } => {
+                check_vector("center", center, dim)?;
+                check_vector("semi_axes", semi_axes, dim)?;
+                check(semi_axes.iter().all(|a| *a > 0.0), "semi_axes", || "must be positive".to_string())
+            }
+        }
+    }
+}
+
+impl Layout {
+    /// Checks the layout's spacing or count.
+    pub fn validate(&self) -> Checked {
+        match *self {
+            Layout::Lattice { spacing } => {
+                check(positive(spacing), "spacing", || format!("must be positive and finite (got {spacing})"))
+            }
+            Layout::Random { count } => check(count > 0, "count", || "must be at least 1".to_string()),
+        }
+    }
+}
+
+impl Region {
+    /// Checks the region of a `dim`-dimensional scene of EOS `eos`.
+    pub fn validate(&self, dim: usize, eos: &Eos) -> Checked {
+        self.shape.validate(dim).map_err(|e| e.within("shape"))?;
+        self.layout.validate().map_err(|e| e.within("layout"))?;
+        check(positive(self.density), "density", || format!("must be positive and finite (got {})", self.density))?;
+        if !self.velocity.is_empty() {
+            check_vector("velocity", &self.velocity, dim)?;
+        }
+        if let Some(RadialProfile::Polytrope { index }) = self.profile {
+            check(matches!(self.shape, Shape::Ball { .. } | Shape::Ellipsoid { .. }), "profile", || {
+                "needs a ball or ellipsoid shape".to_string()
+            })?;
+            check(positive(index), "profile.index", || format!("must be positive and finite (got {index})"))?;
+        }
+        match (eos.has_energy(), self.pressure) {
+            (true, None) => Err(Invalid::new("pressure", "is required for an ideal gas")),
+            (true, Some(p)) if !(p.is_finite() && p >= 0.0) => {
+                Err(Invalid::new("pressure", format!("must be finite and >= 0 (got {p})")))
+            }
+            (false, Some(_)) => Err(Invalid::new("pressure", "only applies to an ideal gas (P follows from the EOS)")),
+            _ => Ok(()),
+        }
+    }
+}
+
+impl ExactSpec {
+    /// Checks that the solution applies to a `dim`-dimensional scene of EOS `eos`.
+    pub fn validate(&self, dim: usize, eos: &Eos) -> Checked {
+        let barotropic = matches!(eos, Eos::Barotropic { .. });
+        match *self {
+            ExactSpec::GasBall { rho_c0, r0 } => {
+                check(positive(rho_c0) && positive(r0), "", || "gas-ball needs positive rho_c0 and r0".to_string())?;
+                check(barotropic, "", || "this exact solution needs a barotropic EOS".to_string())
+            }
+            ExactSpec::PlanarRelease { rho0, x0 } => {
+                check(barotropic, "", || "this exact solution needs a barotropic EOS".to_string())?;
+                check(positive(rho0) && x0.is_finite(), "", || {
+                    "planar-release needs positive rho0 and finite x0".to_string()
+                })
+            }
+            ExactSpec::Riemann { .. } => {
+                check(eos.has_energy(), "", || "this exact solution needs an ideal-gas EOS".to_string())?;
+                check(dim == 1, "", || "a Riemann problem needs dim = 1".to_string())
+            }
+            ExactSpec::Sedov { energy, rho0 } => {
+                check(eos.has_energy(), "", || "this exact solution needs an ideal-gas EOS".to_string())?;
+                check(positive(energy) && positive(rho0), "", || "sedov needs positive energy and rho0".to_string())
+            }
+        }
     }
 }
 

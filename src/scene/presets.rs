@@ -1,10 +1,10 @@
 //! Built-in scenes. Their names and the parameters of those with exact solutions are a contract
 //! (DESIGN 4 and 6): checks outside the project rely on them.
 
-use super::{Blast, ExactSpec, Layout, PhysicsSpec, RadialProfile, Region, Scene, Shape};
-use crate::integrate::Integrator;
+use super::{Blast, ExactSpec, Layout, RadialProfile, Region, Scene, Shape};
 use crate::kernel::KernelKind;
-use crate::physics::{Eos, ForceForm, HMethod, Switch, Viscosity};
+use crate::physics::schemes::{modern, original};
+use crate::physics::{Eos, Integrator, Physics, SchemeSpec, Switch, Viscosity};
 
 /// Every preset: (name, one-line description).
 pub const PRESETS: &[(&str, &str)] = &[
@@ -29,43 +29,47 @@ pub const DEFAULT_PRESET: &str = "asymmetric-2d";
 const GAMMA: f64 = 5.0 / 3.0;
 const K: f64 = 0.6;
 
-fn original_physics() -> PhysicsSpec {
-    PhysicsSpec {
+/// The physics of the seed presets: a polytrope, M4, the original method's evolved h and
+/// Monaghan–Gingold viscosity with the grad-h force (`original-grad-h`), the original leapfrog.
+fn seed_physics() -> Physics {
+    Physics {
         eos: Eos::Barotropic { k: K, gamma: GAMMA },
         kernel: KernelKind::M4,
         hfact: Some(1.2),
-        viscosity: Viscosity::MonaghanGingold { alpha: 1.0, beta: 2.0 },
-        h_method: HMethod::default(),
-        force: ForceForm::GradH,
         integrator: Integrator::Leapfrog,
         cfl: 0.3,
         force_factor: 0.25,
         energy_factor: 0.3,
-        conductivity: 0.0,
+        scheme: SchemeSpec::OriginalGradH(original::Params {
+            viscosity: Viscosity::MonaghanGingold { alpha: 1.0, beta: 2.0 },
+            relaxation: 0.05,
+            reset_every: 0,
+        }),
     }
 }
 
 /// The modern scheme (Phantom-like): ideal gas with the energy equation, Newton–Raphson h with
 /// grad-h terms, signal-velocity viscosity with the Cullen–Dehnen switch, artificial
-/// conductivity, kick–drift–kick.
-fn modern_physics(gamma: f64) -> PhysicsSpec {
-    PhysicsSpec {
+/// conductivity `conductivity`, kick–drift–kick.
+pub fn modern_physics(gamma: f64, conductivity: f64) -> Physics {
+    Physics {
         eos: Eos::IdealGas { gamma },
         kernel: KernelKind::M4,
         hfact: Some(1.2),
-        viscosity: Viscosity::SignalVelocity {
-            alpha: 1.0,
-            beta: 2.0,
-            switch: Switch::CullenDehnen2010 { alpha_min: 0.05, alpha_max: 1.0, decay: 0.05 },
-            balsara: false,
-        },
-        h_method: HMethod::NewtonRaphson { tolerance: 1e-4 },
-        force: ForceForm::GradH,
         integrator: Integrator::Kdk,
         cfl: 0.3,
         force_factor: 0.25,
         energy_factor: 0.3,
-        conductivity: 1.0,
+        scheme: SchemeSpec::Modern(modern::Params {
+            viscosity: Viscosity::SignalVelocity {
+                alpha: 1.0,
+                beta: 2.0,
+                switch: Switch::CullenDehnen2010 { alpha_min: 0.05, alpha_max: 1.0, decay: 0.05 },
+                balsara: false,
+            },
+            tolerance: 1e-4,
+            conductivity,
+        }),
     }
 }
 
@@ -77,11 +81,10 @@ fn sedov(dim: usize, spacing: f64) -> Scene {
     let mut r = region(Shape::Box { min: vec![-0.5; dim], max: vec![0.5; dim] }, Layout::Lattice { spacing }, 1.0);
     r.pressure = Some(SEDOV_AMBIENT_PRESSURE);
     let mut s = scene(&format!("sedov-{dim}d"), dim, 0.1, vec![r], Some(ExactSpec::Sedov { energy: 1.0, rho0: 1.0 }));
-    s.physics = modern_physics(gamma);
     // half the conductivity of the shock tube: the blast's hot core diffuses less into the shell.
     // Measured on sedov-3d (32^3, t = 0.05): sL1 0.0732 at alpha_u = 1, 0.0660 at 0.5 (SWIFT:
     // 0.071), density peak -0.7% and -3.6% from R_s
-    s.physics.conductivity = 0.5;
+    s.physics = modern_physics(gamma, 0.5);
     s.blast = Some(Blast { energy: 1.0, center: vec![0.0; dim] });
     s
 }
@@ -96,7 +99,7 @@ fn sod(spacing_left: f64) -> Scene {
     // equal particle masses: the right spacing is 8x the left (density ratio 8)
     let regions = vec![mk(-1.0, 0.0, left, spacing_left), mk(0.0, 1.0, right, 8.0 * spacing_left)];
     let mut s = scene("sod-1d", 1, 0.2, regions, Some(ExactSpec::Riemann { left, right, x0: 0.0 }));
-    s.physics = modern_physics(1.4);
+    s.physics = modern_physics(1.4, 1.0);
     // A narrower kernel resolves the contact and the shock better in 1D. Measured at PySPH's
     // resolution (1440 particles, t = 0.15), mean |error| over |x| < 0.4 for density, velocity,
     // pressure: hfact 1.2: 0.00325, 0.00439, 0.00336; hfact 1.1: 0.00253, 0.00376, 0.00265
@@ -117,7 +120,7 @@ fn scene(name: &str, dim: usize, t_end: f64, regions: Vec<Region>, exact: Option
         dim,
         t_end,
         seed: 1,
-        physics: original_physics(),
+        physics: seed_physics(),
         regions,
         blast: None,
         exact,

@@ -7,7 +7,7 @@ use super::cases::select;
 use super::metrics::{MOMENTUM_REL_BOUND, ObservedOrders};
 use super::runner::{Outcome, convergence, observed_orders, run_case};
 use crate::error::{Error, Result};
-use crate::simulation::RunOptions;
+use crate::solver::RunOptions;
 
 /// One line of `blastwave verify --json` (DESIGN 10: exactly these keys).
 #[derive(Clone, Debug, Serialize)]

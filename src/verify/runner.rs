@@ -8,7 +8,7 @@ use super::metrics::{self, Metrics, ObservedOrders, observed_order};
 use crate::cputime::process_cpu_seconds;
 use crate::driver;
 use crate::scene::Scene;
-use crate::simulation::{RunOptions, build};
+use crate::solver::{RunOptions, build};
 
 /// Resolutions run by `--convergence`: the finest and this many coarser ones.
 pub const CONVERGENCE_LEVELS: usize = 4;

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use blastwave::scene::Scene;
-use blastwave::simulation::{RunOptions, build};
+use blastwave::solver::{RunOptions, build};
 
 /// The `stats/` entities of the recording contract (DESIGN 8), as the tests state it
 /// independently of the recorder.

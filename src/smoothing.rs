@@ -1,14 +1,164 @@
-//! The modern smoothing-length solve over all particles (Price 2012, section 2.3): one
-//! neighbour search with a margin serves every Newton–Raphson iteration of every particle
-//! (physics/density.rs does the per-particle solve); the few particles whose h leaves the
-//! searched range are searched again, wider, and solved again.
+//! The smoothing length, in one place: the target h = hfact (m / rho)^(1/d), the initial
+//! iteration to consistency, the original method's relaxation of the evolved h, and the modern
+//! Newton–Raphson solve of rho_i(h_i) h_i^d = m_i hfact^d (Price 2012, section 2.3).
+//!
+//! The Newton–Raphson solve over all particles uses one neighbour search with a margin for every
+//! iteration of every particle; the few particles whose h leaves the searched range are searched
+//! again, wider, and solved again.
 
 use rayon::prelude::*;
 
 use crate::kernel::Kernel;
-use crate::neighbours::{self, NeighbourList, NeighbourMethod};
-use crate::physics::density::{HOutcome, solve_h};
+use crate::neighbours::{self, NeighbourList, NeighbourMethod, Point};
+use crate::physics::DensitySum;
 use crate::space::Vector;
+
+/// Iterations allowed for the initial smoothing lengths.
+const INITIAL_H_ITERATIONS: usize = 60;
+/// Convergence of the initial smoothing lengths, max |dh / h|.
+const INITIAL_H_TOLERANCE: f64 = 1e-4;
+/// The initial iteration changes h per iteration by a factor between this and [`INITIAL_H_GROW`], so that an
+/// isolated particle (whose h has no fixed point) stays bounded.
+pub const INITIAL_H_SHRINK: f64 = 0.7;
+/// The largest factor of the initial iteration (see [`INITIAL_H_SHRINK`]).
+pub const INITIAL_H_GROW: f64 = 1.3;
+
+/// The smoothing length h = hfact (m / rho)^(1/d) of a particle of mass `m` at density `rho`.
+#[inline]
+pub fn target(hfact: f64, m: f64, rho: f64, dim: usize) -> f64 {
+    hfact * (m / rho).powf(1.0 / dim as f64)
+}
+
+/// The density estimate of particle i at smoothing length `h` over `neighbours` (any superset of
+/// the particles inside its support, sorted by index): rho, d rho / dh and the count.
+#[inline]
+pub fn density_sum<V: Vector, K: Kernel>(i: usize, h: f64, pos: &[V], mass: &[f64], neighbours: &[u32]) -> DensitySum {
+    let d = V::DIM;
+    let pi = pos[i];
+    let support2 = (K::SUPPORT * h) * (K::SUPPORT * h);
+    let mut s = DensitySum::default();
+    for &j in neighbours {
+        let j = j as usize;
+        let r2 = (pi - pos[j]).norm2();
+        if r2 >= support2 {
+            continue;
+        }
+        let r = r2.sqrt();
+        s.rho += mass[j] * K::w(r, h, d);
+        s.drho_dh += mass[j] * K::dw_dh(r, h, d);
+        s.count += 1;
+    }
+    s
+}
+
+/// Iterates h = hfact (m / rho(h))^(1/d) to consistency, each step by a factor between
+/// [`INITIAL_H_SHRINK`] and [`INITIAL_H_GROW`]; returns the densities and neighbour counts of the
+/// last iteration (at the h before its update).
+pub fn initial<V: Point, K: Kernel>(
+    method: NeighbourMethod,
+    pos: &[V],
+    mass: &[f64],
+    h: &mut [f64],
+    hfact: f64,
+) -> Vec<DensitySum> {
+    let d = V::DIM;
+    let mut sums = Vec::new();
+    for _ in 0..INITIAL_H_ITERATIONS {
+        let radius: Vec<f64> = h.iter().map(|h| K::SUPPORT * h).collect();
+        let gather = neighbours::gather(method, pos, &radius);
+        sums = (0..pos.len()).into_par_iter().map(|i| density_sum::<V, K>(i, h[i], pos, mass, gather.of(i))).collect();
+        let worst = h
+            .par_iter_mut()
+            .zip(sums.par_iter())
+            .zip(mass.par_iter())
+            .map(|((h, s), m)| {
+                let next = target(hfact, *m, s.rho, d).clamp(INITIAL_H_SHRINK * *h, INITIAL_H_GROW * *h);
+                let change = ((next - *h) / *h).abs();
+                *h = next;
+                if s.count > 1 { change } else { 0.0 }
+            })
+            .reduce(|| 0.0, f64::max);
+        if worst < INITIAL_H_TOLERANCE {
+            break;
+        }
+    }
+    sums
+}
+
+/// The original method's relaxation of an evolved h toward hfact (m / rho)^(1/d), by the fraction
+/// `zeta` of the gap (using the last density). A particle with no neighbour has no consistent h:
+/// it is left to dh/dt.
+#[inline]
+pub fn relax(h: f64, hfact: f64, m: f64, rho: f64, neighbours: u32, dim: usize, zeta: f64) -> f64 {
+    if neighbours > 1 { h + zeta * (target(hfact, m, rho, dim) - h) } else { h }
+}
+
+/// Outcome of the smoothing-length solve of one particle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HOutcome {
+    /// |dh/h| reached the tolerance inside the bracket.
+    Converged,
+    /// The root lies above the search limit: widen the search and retry.
+    NeedsLarger,
+    /// The root lies below half the starting h: retry from there.
+    NeedsSmaller,
+}
+
+/// Iterations allowed per particle (bisection alone halves the bracket 50 times).
+const H_ITERATIONS: usize = 60;
+
+/// Solves rho(h) h^d = m hfact^d for particle i over `candidates` (a superset of its
+/// neighbours, all within `h_limit * SUPPORT`), by Newton–Raphson on
+/// f(h) = rho_sum(h) - m (hfact / h)^d with bisection when a step leaves the bracket
+/// (Price 2012, eqs. 10–11). The bracket is [h_start / 2, h_limit].
+pub fn solve_h<V: Vector, K: Kernel>(
+    i: usize,
+    h_start: f64,
+    h_limit: f64,
+    hfact: f64,
+    tolerance: f64,
+    pos: &[V],
+    mass: &[f64],
+    candidates: &[u32],
+) -> (f64, HOutcome) {
+    let d = V::DIM as i32;
+    let target = mass[i] * hfact.powi(d);
+    let f = |h: f64| -> (f64, f64) {
+        let s = density_sum::<V, K>(i, h, pos, mass, candidates);
+        let rho_h = target / h.powi(d);
+        (s.rho - rho_h, s.drho_dh + d as f64 * rho_h / h)
+    };
+    // the caller guarantees 0 < h_start < h_limit / 1.25; keep the bracket ordered regardless
+    let (lo0, hi0) = (0.5 * h_start, h_limit.max(h_start));
+    let (mut lo, mut hi) = (lo0, hi0);
+    let mut h = h_start.clamp(lo, hi);
+    for _ in 0..H_ITERATIONS {
+        let (fv, dfv) = f(h);
+        // f < 0: too little mass inside 2h for this h, so h must grow
+        if fv < 0.0 {
+            lo = h;
+        } else {
+            hi = h;
+        }
+        let mut next = if dfv != 0.0 { h - fv / dfv } else { f64::NAN };
+        if !(next.is_finite() && next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        let change = ((next - h) / h).abs();
+        h = next;
+        if change < tolerance || hi - lo < tolerance * h {
+            break;
+        }
+    }
+    let outcome = if hi0 - h < tolerance * h {
+        HOutcome::NeedsLarger
+    } else if h - lo0 < tolerance * h {
+        HOutcome::NeedsSmaller
+    } else {
+        HOutcome::Converged
+    };
+    (h, outcome)
+}
 
 /// Search radius of the first pass, in units of SUPPORT * h (h may grow by this much a step).
 const MARGIN: f64 = 1.25;
@@ -19,7 +169,7 @@ const WIDEN: f64 = 1.6;
 const MAX_ROUNDS: usize = 8;
 
 /// Solves h_i for every particle and returns the exact gather lists (r < SUPPORT h_i).
-pub fn solve_all<V: Vector, K: Kernel>(
+pub fn solve_all<V: Point, K: Kernel>(
     method: NeighbourMethod,
     pos: &[V],
     mass: &[f64],
@@ -29,12 +179,11 @@ pub fn solve_all<V: Vector, K: Kernel>(
     rho_prev: &[f64],
 ) -> NeighbourList {
     let n = pos.len();
-    let d = V::DIM as f64;
     // The integrator's predictor h + dt dh/dt can go negative under strong compression: restart
     // such a particle from the last density's hfact (m / rho)^(1/d) instead.
     for i in 0..n {
         if !(h[i].is_finite() && h[i] > 0.0) {
-            let guess = hfact * (mass[i] / rho_prev[i]).powf(1.0 / d);
+            let guess = target(hfact, mass[i], rho_prev[i], V::DIM);
             h[i] = if guess.is_finite() && guess > 0.0 { guess } else { f64::MIN_POSITIVE.sqrt() };
         }
     }
@@ -115,13 +264,12 @@ pub fn solve_all<V: Vector, K: Kernel>(
 mod tests {
     use super::*;
     use crate::kernel::{CubicSpline, WendlandC2};
-    use crate::physics::density::density_sum;
     use crate::space::{DVec2, DVec3};
     use rand::{Rng, SeedableRng};
     use rand_pcg::Pcg64;
 
     /// A dense clump inside a thin cloud: h spans more than 10x.
-    fn multiscale<V: Vector>(n: usize, seed: u64) -> (Vec<V>, Vec<f64>) {
+    fn multiscale<V: Point>(n: usize, seed: u64) -> (Vec<V>, Vec<f64>) {
         let mut rng = Pcg64::seed_from_u64(seed);
         let pos = (0..n)
             .map(|i| {
@@ -133,7 +281,7 @@ mod tests {
         (pos, vec![1.0 / n as f64; n])
     }
 
-    fn check<V: Vector, K: Kernel>(hfact: f64) {
+    fn check<V: Point, K: Kernel>(hfact: f64) {
         let tol = 1e-4;
         let (pos, mass) = multiscale::<V>(1500, 3);
         // a poor first guess, uniform: the solver must move h both ways by large factors

@@ -1,0 +1,334 @@
+//! The machinery: a simulation of one scene — the initial particles and h, the integrator step,
+//! the relaxation of an evolved h, the global timestep and the checks that stop a run that has
+//! gone numerically wrong. Generic over the dimension; the scheme (with its kernel) is chosen at
+//! [`build`] and runs behind an object-safe trait (`loops::Passes`), its pair loops monomorphised
+//! for it.
+//!
+//! Files: this one (the simulation and [`Sim`]), `loops.rs` (the pair loops over neighbour lists,
+//! generic over the scheme), [`integrate`] (leapfrog and kick–drift–kick).
+
+pub mod integrate;
+mod loops;
+
+use crate::diagnostics;
+use crate::error::{Error, Result};
+use crate::frame::{self, Column, Diagnostics, Frame};
+use crate::kernel::{CubicSpline, KernelKind, WendlandC2, WendlandC4};
+use crate::neighbours::{NeighbourMethod, Point};
+use crate::particles::{Particle, morton_order, permute};
+use crate::physics::{Integrator, Smoothing, schemes};
+use crate::scene::{Scene, generate};
+use crate::smoothing;
+use crate::space::{DVec2, DVec3, V1};
+use loops::{MakeRunner, Passes};
+
+/// Options of a run that are not part of the scene.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Neighbour search.
+    pub neighbours: NeighbourMethod,
+    /// Stop after this many steps even if t_end is not reached.
+    pub max_steps: Option<u64>,
+    /// Re-sort particles in Morton order every this many steps (0: never).
+    pub sort_every: u64,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions { neighbours: NeighbourMethod::Kdtree, max_steps: None, sort_every: 10 }
+    }
+}
+
+/// dt below this fraction of t_end stops the run (the timestep has collapsed).
+pub const DT_FLOOR_FRACTION: f64 = 1e-12;
+
+/// A running simulation, whatever its dimension and scheme.
+pub trait Sim: Send {
+    /// The scene being run.
+    fn scene(&self) -> &Scene;
+    /// The name of the scheme it runs.
+    fn scheme(&self) -> &'static str;
+    /// Advances one step.
+    fn step(&mut self) -> Result<()>;
+    /// Whether t_end (or max_steps) has been reached.
+    fn finished(&self) -> bool;
+    /// Simulation time.
+    fn time(&self) -> f64;
+    /// Steps taken.
+    fn steps(&self) -> u64;
+    /// Number of particles.
+    fn len(&self) -> usize;
+    /// Whether there are no particles (never true for a built simulation).
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Diagnostics of the current state.
+    fn diagnostics(&self) -> Diagnostics;
+    /// A self-contained copy of the current state for an observer.
+    fn frame(&self) -> Frame;
+}
+
+/// Builds the simulation of `scene`, choosing the instance for its dimension, kernel and scheme.
+pub fn build(scene: &Scene, opts: &RunOptions) -> Result<Box<dyn Sim>> {
+    match scene.dim {
+        1 => Ok(Box::new(Simulation::<V1>::new(scene, opts)?)),
+        2 => Ok(Box::new(Simulation::<DVec2>::new(scene, opts)?)),
+        3 => Ok(Box::new(Simulation::<DVec3>::new(scene, opts)?)),
+        d => Err(Error::input(format!("dim must be 1, 2 or 3 (got {d})"))),
+    }
+}
+
+/// The scheme's loops for `scene`, monomorphised for its kernel and scheme.
+fn passes<V: Point>(scene: &Scene) -> Box<dyn Passes<V>> {
+    let ph = &scene.physics;
+    let (spec, eos, hfact) = (&ph.scheme, ph.eos, ph.hfact());
+    match ph.kernel {
+        KernelKind::M4 => schemes::visit::<V, CubicSpline, _>(spec, eos, hfact, MakeRunner),
+        KernelKind::WendlandC2 => schemes::visit::<V, WendlandC2, _>(spec, eos, hfact, MakeRunner),
+        KernelKind::WendlandC4 => schemes::visit::<V, WendlandC4, _>(spec, eos, hfact, MakeRunner),
+    }
+}
+
+/// The simulation of one scene in dimension `V::DIM`.
+pub struct Simulation<V: Point> {
+    scene: Scene,
+    opts: RunOptions,
+    /// Particle state; its derivatives always belong to its current positions.
+    pub particles: Vec<Particle<V>>,
+    passes: Box<dyn Passes<V>>,
+    time: f64,
+    step: u64,
+    dt_last: f64,
+}
+
+impl<V: Point> Simulation<V> {
+    /// Generates the initial particles, iterates h to consistency, deposits the blast and
+    /// evaluates the derivatives.
+    pub fn new(scene: &Scene, opts: &RunOptions) -> Result<Self> {
+        if scene.dim != V::DIM {
+            return Err(Error::input(format!("scene dim {} does not match the solver's {}", scene.dim, V::DIM)));
+        }
+        let init = generate::generate(scene)?;
+        let mut passes = passes::<V>(scene);
+        let hfact = passes.hfact();
+        let mut particles: Vec<Particle<V>> = (0..init.len())
+            .map(|i| {
+                let h = smoothing::target(hfact, init.mass[i], init.density[i], V::DIM);
+                let u = init.u.as_ref().map_or(0.0, |u| u[i]);
+                Particle::new(i as u32, V::from_slice(&init.pos[i]), V::from_slice(&init.vel[i]), init.mass[i], h, u)
+            })
+            .collect();
+        if opts.sort_every > 0 {
+            let perm = morton_order(particles.iter().map(|p| p.pos));
+            permute(&mut particles, &perm);
+        }
+        passes.initialise(&mut particles, opts.neighbours);
+        let mut sim = Simulation {
+            scene: scene.clone(),
+            opts: opts.clone(),
+            particles,
+            passes,
+            time: 0.0,
+            step: 0,
+            dt_last: 0.0,
+        };
+        if let Some(blast) = &scene.blast {
+            sim.deposit_blast(blast.energy, &V::from_slice(&blast.center));
+        }
+        sim.passes.evaluate(&mut sim.particles, opts.neighbours);
+        sim.check()?;
+        Ok(sim)
+    }
+
+    /// Recomputes every derivative (h, density, forces) after the particles were changed by hand
+    /// (a test, a custom set-up).
+    pub fn refresh(&mut self) {
+        self.passes.evaluate(&mut self.particles, self.opts.neighbours);
+    }
+
+    /// Adds `energy` as internal energy around `center`, weighted by W(|r - center|, h_c) with
+    /// the h of the particle nearest the centre (Sedov initial condition).
+    fn deposit_blast(&mut self, energy: f64, center: &V) {
+        let p = &mut self.particles;
+        let nearest =
+            (0..p.len()).min_by(|&a, &b| (p[a].pos - *center).norm2().total_cmp(&(p[b].pos - *center).norm2()));
+        let Some(c) = nearest else { return };
+        let hc = p[c].h;
+        let w: Vec<f64> = p.iter().map(|q| self.passes.kernel_w((q.pos - *center).norm2().sqrt(), hc)).collect();
+        let total: f64 = w.iter().sum();
+        for (q, w) in p.iter_mut().zip(w) {
+            if w > 0.0 {
+                q.u += energy * w / total / q.mass;
+            }
+        }
+    }
+
+    /// Relaxes an evolved h toward hfact (m / rho)^(1/d), using the last density.
+    fn relax_h(&mut self) {
+        let Smoothing::Evolve { relaxation, reset_every } = self.passes.smoothing() else {
+            return;
+        };
+        let reset = reset_every > 0 && self.step.is_multiple_of(reset_every);
+        let zeta = if reset { 1.0 } else { relaxation };
+        if zeta == 0.0 {
+            return;
+        }
+        let hfact = self.passes.hfact();
+        for p in &mut self.particles {
+            p.h = smoothing::relax(p.h, hfact, p.mass, p.rho, p.neighbours, V::DIM, zeta);
+        }
+    }
+
+    /// Stops the run, naming step, particle and quantity, if the state is unphysical.
+    fn check(&self) -> Result<()> {
+        let energy = self.passes.has_energy();
+        let fail = |p: &Particle<V>, quantity: &'static str, value: f64| Error::Numerical {
+            step: self.step,
+            time: self.time,
+            particle: p.id,
+            quantity,
+            value,
+        };
+        for p in &self.particles {
+            for k in 0..V::DIM {
+                if !p.pos.get(k).is_finite() {
+                    return Err(fail(p, "position", p.pos.get(k)));
+                }
+                if !p.vel.get(k).is_finite() {
+                    return Err(fail(p, "velocity", p.vel.get(k)));
+                }
+            }
+            if !(p.h.is_finite() && p.h > 0.0) {
+                return Err(fail(p, "smoothing length h", p.h));
+            }
+            if !(p.rho.is_finite() && p.rho > 0.0) {
+                return Err(fail(p, "density", p.rho));
+            }
+            if !p.pressure.is_finite() {
+                return Err(fail(p, "pressure", p.pressure));
+            }
+            if energy && !(p.u.is_finite() && p.u >= 0.0) {
+                return Err(fail(p, "internal energy u", p.u));
+            }
+        }
+        Ok(())
+    }
+
+    fn max_steps_reached(&self) -> bool {
+        self.opts.max_steps.is_some_and(|m| self.step >= m)
+    }
+}
+
+impl<V: Point> Sim for Simulation<V> {
+    fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    fn scheme(&self) -> &'static str {
+        self.passes.name()
+    }
+
+    fn step(&mut self) -> Result<()> {
+        if self.finished() {
+            return Ok(());
+        }
+        let factors = self.scene.physics.timestep_factors();
+        let energy = self.passes.has_energy();
+        let (dt_crit, limiter) = self.passes.timestep(&self.particles, &factors);
+        let mut dt = dt_crit;
+        if self.dt_last > 0.0 {
+            dt = dt.min(integrate::MAX_DT_GROWTH * self.dt_last);
+        } else if energy {
+            dt *= integrate::FIRST_STEP_FRACTION;
+        }
+        let remaining = self.scene.t_end - self.time;
+        // land on t_end exactly rather than overshoot or leave a sliver
+        if dt >= remaining || remaining - dt < 1e-6 * dt {
+            dt = remaining;
+        }
+        if !(dt.is_finite() && dt >= DT_FLOOR_FRACTION * self.scene.t_end) && dt < remaining {
+            return Err(Error::Numerical {
+                step: self.step,
+                time: self.time,
+                particle: self.particles[limiter].id,
+                quantity: "timestep dt (collapsed below its floor)",
+                value: dt,
+            });
+        }
+        let method = self.opts.neighbours;
+        let passes = &mut self.passes;
+        match self.scene.physics.integrator {
+            Integrator::Leapfrog => {
+                integrate::leapfrog_step(&mut self.particles, dt, energy, |p| {
+                    passes.evaluate(p, method);
+                    Ok(())
+                })?;
+                self.relax_h();
+                self.passes.evaluate(&mut self.particles, method);
+            }
+            Integrator::Kdk => {
+                self.relax_h();
+                let passes = &mut self.passes;
+                integrate::kdk_step(&mut self.particles, dt, energy, |p| {
+                    passes.evaluate(p, method);
+                    Ok(())
+                })?;
+            }
+        }
+        self.passes.end_step(&self.particles, dt);
+        self.time = if dt == remaining { self.scene.t_end } else { self.time + dt };
+        self.step += 1;
+        self.dt_last = dt;
+        if self.opts.sort_every > 0 && self.step.is_multiple_of(self.opts.sort_every) {
+            let perm = morton_order(self.particles.iter().map(|p| p.pos));
+            permute(&mut self.particles, &perm);
+            self.passes.permute(&perm);
+        }
+        self.check()
+    }
+
+    fn finished(&self) -> bool {
+        self.time >= self.scene.t_end || self.max_steps_reached()
+    }
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn steps(&self) -> u64 {
+        self.step
+    }
+    fn len(&self) -> usize {
+        self.particles.len()
+    }
+
+    fn diagnostics(&self) -> Diagnostics {
+        let mut d = diagnostics::compute(&self.particles, &self.scene.physics.eos, self.passes.has_energy());
+        d.step = self.step;
+        d.time = self.time;
+        d.dt = self.dt_last;
+        d
+    }
+
+    fn frame(&self) -> Frame {
+        let p = &self.particles;
+        let col = |field, values| Column { field, values };
+        let mut columns = vec![
+            col(frame::DENSITY, p.iter().map(|q| q.rho).collect()),
+            col(frame::PRESSURE, p.iter().map(|q| q.pressure).collect()),
+            col(frame::H, p.iter().map(|q| q.h).collect()),
+            col(frame::SPEED, p.iter().map(|q| q.vel.norm2().sqrt()).collect()),
+        ];
+        if self.passes.has_energy() {
+            columns.push(col(frame::U, p.iter().map(|q| q.u).collect()));
+        }
+        columns.extend(self.passes.columns());
+        Frame {
+            dim: V::DIM,
+            ids: p.iter().map(|q| q.id).collect(),
+            positions: p.iter().map(|q| q.pos.to3()).collect(),
+            velocities: p.iter().map(|q| q.vel.to3()).collect(),
+            masses: p.iter().map(|q| q.mass).collect(),
+            columns,
+            diagnostics: self.diagnostics(),
+        }
+    }
+}
