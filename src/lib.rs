@@ -14,6 +14,7 @@
 //! # Ok::<(), blastwave::error::Error>(())
 //! ```
 
+pub mod analysis;
 pub mod bench;
 pub mod cputime;
 pub mod diagnostics;
