@@ -18,6 +18,17 @@ use blastwave::scene::{Scene, presets};
 use blastwave::simulation::{RunOptions, Sim, build};
 use blastwave::snapshot;
 
+/// Default `--map-every` (the recorder's).
+#[cfg(feature = "rerun")]
+const DEFAULT_MAP_EVERY: u64 = record::DEFAULT_MAP_EVERY;
+#[cfg(not(feature = "rerun"))]
+const DEFAULT_MAP_EVERY: u64 = 10;
+/// Default `--map-size` (the recorder's).
+#[cfg(feature = "rerun")]
+const DEFAULT_MAP_SIZE: usize = record::DEFAULT_MAP_SIZE;
+#[cfg(not(feature = "rerun"))]
+const DEFAULT_MAP_SIZE: usize = 256;
+
 #[cfg(feature = "rerun")]
 use blastwave::record::{self, ColorBy, RecordOptions, Recorder, Sink};
 
@@ -132,6 +143,12 @@ struct Common {
     /// Field that colours the particles: density, pressure, h, speed or u.
     #[arg(long, default_value = "density")]
     color_by: String,
+    /// Draw the SPH density map (2D and 3D scenes) on every K-th logged step and the last; 0: never.
+    #[arg(long, default_value_t = DEFAULT_MAP_EVERY, value_name = "K")]
+    map_every: u64,
+    /// Pixels along the longer side of the density map (1 to 4096).
+    #[arg(long, default_value_t = DEFAULT_MAP_SIZE, value_name = "PIXELS")]
+    map_size: usize,
     /// Write the final state as CSV.
     #[arg(long, value_name = "FILE.csv")]
     snapshot: Option<PathBuf>,
@@ -225,6 +242,8 @@ fn default_common() -> Common {
         log_every: 1,
         max_points: 2_000_000,
         color_by: "density".into(),
+        map_every: DEFAULT_MAP_EVERY,
+        map_size: DEFAULT_MAP_SIZE,
         snapshot: None,
         neighbours: NeighbourArg::Kdtree,
         threads: None,
@@ -302,6 +321,10 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
     if c.threads == Some(0) {
         return Err(Error::input("--threads must be at least 1").into());
     }
+    let max_pixels = blastwave::analysis::map::MAX_PIXELS;
+    if !(1..=max_pixels).contains(&c.map_size) {
+        return Err(Error::input(format!("--map-size must be 1 to {max_pixels} pixels (got {})", c.map_size)).into());
+    }
     let mut scenes = Vec::new();
     for name in names {
         let mut s = resolve_scene(name, c)?;
@@ -340,17 +363,21 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
     // waits outside it: no pool worker ever blocks, so `--threads N` means N computing workers
     // (wrapping the scope itself in `install` parked one worker in `join`, computing with N - 1
     // and hanging with one thread).
-    let results: Vec<anyhow::Result<Summary>> = std::thread::scope(|scope| {
+    let results: Vec<anyhow::Result<(SceneLogger, Summary)>> = std::thread::scope(|scope| {
         let handles: Vec<_> = scenes
             .iter()
             .zip(snapshots)
             .enumerate()
             .map(|(k, (scene, snap))| {
                 let bar = multi.add(progress_bar(scene, show_progress));
-                let logger = output.scene_logger(k, scene, c);
+                let logger = output.scene_logger(k, scene, c, compare);
                 let opts = opts.clone();
                 let pool = &pool;
-                scope.spawn(move || pool.install(|| run_one(scene, &opts, logger?, snap, &bar)))
+                scope.spawn(move || {
+                    let mut logger = logger?;
+                    let summary = pool.install(|| run_one(scene, &opts, &mut logger, snap, &bar))?;
+                    Ok((logger, summary))
+                })
             })
             .collect();
         handles
@@ -359,17 +386,24 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
             .collect()
     });
     let wall = started.elapsed().as_secs_f64();
+    // Every scene has finished: the shared box and colour ranges are final, so the last frames
+    // are drawn again where they moved (compare ends with every view at one scale).
+    let results: Vec<anyhow::Result<Summary>> = results
+        .into_iter()
+        .map(|r| {
+            r.and_then(|(mut logger, summary)| {
+                logger.refresh(&summary.last)?;
+                Ok(summary)
+            })
+        })
+        .collect();
     output.finish();
     let mut first_err = None;
     for r in results {
         match r {
             Ok(s) => {
                 if !c.quiet {
-                    let l1 = s.l1_density.map(|e| format!(", L1 density error {e:.3e}")).unwrap_or_default();
-                    eprintln!(
-                        "{}: {} particles, {} steps to t = {:.4} in {:.2} s; energy change {:+.3e} (relative), front radius {:.4}{l1}",
-                        s.name, s.particles, s.steps, s.time, wall, s.energy_rel, s.front_radius
-                    );
+                    eprintln!("{}", s.line(wall));
                 }
                 if let Some(p) = s.snapshot
                     && !c.quiet
@@ -411,15 +445,43 @@ struct Summary {
     steps: u64,
     time: f64,
     energy_rel: f64,
+    /// A barotropic gas has no energy equation: what viscosity dissipates is lost, not heat.
+    barotropic: bool,
+    /// For a blast: the measured shock radius and, where exact, the exact one; else `None`.
+    shock: Option<(Option<f64>, Option<f64>)>,
     front_radius: f64,
     l1_density: Option<f64>,
     snapshot: Option<PathBuf>,
+    /// The final state.
+    last: Frame,
+}
+
+impl Summary {
+    /// The line printed at the end of the run: the size of the run, the energy change (with a
+    /// note for a barotropic gas), the shock radius of a blast or the front radius of a cloud,
+    /// and the L1 density error where exact.
+    fn line(&self, wall: f64) -> String {
+        let note = if self.barotropic { "; barotropic: viscous heat is not kept" } else { "" };
+        let radius = match self.shock {
+            Some((measured, exact)) => {
+                let m = measured.map_or("n/a".to_owned(), |r| format!("{r:.4}"));
+                let e = exact.map(|r| format!(" (exact {r:.4})")).unwrap_or_default();
+                format!("shock radius {m}{e}")
+            }
+            None => format!("front radius {:.4}", self.front_radius),
+        };
+        let l1 = self.l1_density.map(|e| format!(", L1 density error {e:.3e}")).unwrap_or_default();
+        format!(
+            "{}: {} particles, {} steps to t = {:.4} in {:.2} s; energy change {:+.3e} (relative{note}), {radius}{l1}",
+            self.name, self.particles, self.steps, self.time, wall, self.energy_rel
+        )
+    }
 }
 
 fn run_one(
     scene: &Scene,
     opts: &RunOptions,
-    mut logger: SceneLogger,
+    logger: &mut SceneLogger,
     snapshot: Option<PathBuf>,
     bar: &ProgressBar,
 ) -> anyhow::Result<Summary> {
@@ -429,7 +491,7 @@ fn run_one(
     logger.say = Some((scene.name.clone(), bar.clone()));
     let mut progress = Progress { bar, t_end: scene.t_end };
     let result = {
-        let mut observers: [&mut dyn Observer; 2] = [&mut logger, &mut progress];
+        let mut observers: [&mut dyn Observer; 2] = [logger, &mut progress];
         driver::run(sim.as_mut(), &mut observers, &|| INTERRUPTED.load(Ordering::SeqCst))
     };
     bar.finish_and_clear();
@@ -444,15 +506,21 @@ fn run_one(
     };
     result.map_err(|e| anyhow::Error::new(e).context(format!("scene '{}'", scene.name)))?;
     let d = last.diagnostics;
+    let shock = scene.blast.as_ref().map(|_| {
+        (blastwave::analysis::shock::shock_radius(&last), exact.as_deref().and_then(|e| e.front(last.time())))
+    });
     Ok(Summary {
         name: scene.name.clone(),
         particles: sim.len(),
         steps: sim.steps(),
         time: sim.time(),
         energy_rel: if e0 != 0.0 { (d.total - e0) / e0.abs() } else { 0.0 },
+        barotropic: matches!(scene.physics.eos, blastwave::physics::Eos::Barotropic { .. }),
+        shock,
         front_radius: d.front_radius,
         l1_density: exact.as_deref().and_then(|e| blastwave::reference::l1_density(e, &last)),
         snapshot: snap_path,
+        last,
     })
 }
 
@@ -505,10 +573,11 @@ impl Observer for SceneLogger {
         false
     }
 
-    fn observe(&mut self, _sim: &dyn Sim, frame: Option<&Frame>) -> blastwave::Result<()> {
+    fn observe(&mut self, sim: &dyn Sim, frame: Option<&Frame>) -> blastwave::Result<()> {
         #[cfg(feature = "rerun")]
         if let (Some(rec), Some(frame)) = (self.rec.as_mut(), frame) {
-            rec.log(frame).map_err(|e| Error::Io { context: "recording".into(), source: std::io::Error::other(e) })?;
+            let logged = if sim.finished() { rec.log_last(frame) } else { rec.log(frame) };
+            logged.map_err(|e| Error::Io { context: "recording".into(), source: std::io::Error::other(e) })?;
             for n in rec.take_notices() {
                 match &self.say {
                     Some((name, bar)) => bar.suspend(|| eprintln!("{name}: {n}")),
@@ -517,7 +586,22 @@ impl Observer for SceneLogger {
             }
         }
         #[cfg(not(feature = "rerun"))]
-        let _ = frame;
+        let _ = (sim, frame);
+        Ok(())
+    }
+}
+
+impl SceneLogger {
+    /// Draws the last frame again if the scales shared with the other scenes moved since it was
+    /// logged (see `SceneRecorder::refresh`).
+    fn refresh(&mut self, last: &Frame) -> anyhow::Result<()> {
+        #[cfg(feature = "rerun")]
+        if let Some(rec) = self.rec.as_mut() {
+            rec.refresh(last)
+                .map_err(|e| Error::Io { context: "recording".into(), source: std::io::Error::other(e) })?;
+        }
+        #[cfg(not(feature = "rerun"))]
+        let _ = last;
         Ok(())
     }
 }
@@ -539,12 +623,13 @@ impl Output {
         } else {
             Sink::default_for_environment()
         };
-        let blueprint = if compare {
-            let list: Vec<(&str, usize)> = scenes.iter().map(|s| (s.name.as_str(), s.dim)).collect();
-            record::blueprint::compare(&list)
+        let specs: Vec<record::blueprint::SceneSpec> = scenes.iter().map(record::blueprint::SceneSpec::of).collect();
+        let layout = if compare {
+            record::blueprint::Layout::Compare(specs)
         } else {
-            record::blueprint::single(&scenes[0].name, scenes[0].dim, scenes[0].exact.is_some())
+            record::blueprint::Layout::Single(specs.into_iter().next().context("no scene")?)
         };
+        let blueprint = layout.blueprint();
         let fallback = PathBuf::from("blastwave.rrd");
         let (recorder, why) =
             Recorder::open_or_save(&sink, &blueprint, &fallback).map_err(|e| Error::input(e.to_string()))?;
@@ -555,23 +640,23 @@ impl Output {
         if !c.quiet {
             eprintln!("{}", recorder.describe());
         }
-        let layout = if compare {
-            record::blueprint::Layout::Compare(scenes.iter().map(|s| (s.name.clone(), s.dim)).collect())
-        } else {
-            record::blueprint::Layout::Single {
-                name: scenes[0].name.clone(),
-                dim: scenes[0].dim,
-                has_profile: scenes[0].exact.is_some(),
-            }
-        };
         let layout_file = Some(Path::new("blueprints").join(layout.file_name())).filter(|p| p.exists());
         Ok(Output { recorder, layout_file, serving: matches!(sink, Sink::Serve) })
     }
 
-    fn scene_logger(&self, _k: usize, scene: &Scene, c: &Common) -> anyhow::Result<SceneLogger> {
+    fn scene_logger(&self, k: usize, scene: &Scene, c: &Common, compare: bool) -> anyhow::Result<SceneLogger> {
         let rec = if self.recorder.is_enabled() {
             let color_by = c.color_by.parse().unwrap_or(ColorBy::DENSITY);
-            let options = RecordOptions { log_every: c.log_every, max_points: c.max_points, color_by };
+            let options = RecordOptions {
+                log_every: c.log_every,
+                max_points: c.max_points,
+                color_by,
+                map_every: c.map_every,
+                map_size: c.map_size,
+                kernel: scene.physics.kernel,
+                blast: scene.blast.is_some(),
+                series_color: compare.then(|| record::SCENE_COLORS[k % record::SCENE_COLORS.len()]),
+            };
             let exact = blastwave::reference::for_scene(scene)?;
             Some(self.recorder.scene(&scene.name, scene.dim, &scene.to_toml(), options, exact))
         } else {
@@ -618,7 +703,7 @@ impl Output {
         }
         Ok(Output {})
     }
-    fn scene_logger(&self, _k: usize, _scene: &Scene, c: &Common) -> anyhow::Result<SceneLogger> {
+    fn scene_logger(&self, _k: usize, _scene: &Scene, c: &Common, _compare: bool) -> anyhow::Result<SceneLogger> {
         Ok(SceneLogger { every: c.log_every, say: None })
     }
     fn finish(&self) {}

@@ -48,6 +48,8 @@ fn bad_input_exits_2_with_one_line() {
     refused(&["run", "square-2d", "--headless", "--t-end", "-1"], "--t-end");
     refused(&["run", "square-2d", "--headless", "--log-every", "0"], "--log-every");
     refused(&["run", "square-2d", "--headless", "--threads", "0"], "--threads");
+    refused(&["run", "square-2d", "--headless", "--map-size", "0"], "--map-size");
+    refused(&["compare", "square-2d", "cloud-3d", "--headless", "--map-size", "5000"], "--map-size");
     refused(&["run", "square-2d", "--headless", "--snapshot", "/nonexistent-dir/x.csv"], "--snapshot");
     refused(&["scenes", "--show", "nope"], "unknown preset");
     let f = scene_file("gamma.toml", "gamma = 1.6666666666666667", "gamma = 1.0");

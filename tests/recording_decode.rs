@@ -66,6 +66,13 @@ fn exact(dim: usize, with_profile: bool) -> Option<Box<dyn Exact>> {
 fn check_scene(path: &Path, scene: &str, points: &str, with_u: bool, with_profile: bool) {
     let summary = summarize(path).expect("recording test");
     let steps = STEPS as usize + 1;
+    let dim = if points == "Points3D" {
+        3
+    } else if scene.contains("1d") {
+        1
+    } else {
+        2
+    };
     let particles = format!("/{scene}/particles");
     assert_eq!(summary.steps(&particles), steps, "{summary:#?}");
     for component in [
@@ -104,6 +111,42 @@ fn check_scene(path: &Path, scene: &str, points: &str, with_u: bool, with_profil
         assert_eq!(summary.has(&entity, component), with_profile, "{entity}");
         assert_eq!(summary.steps(&entity), if with_profile { steps } else { 0 }, "{entity}");
     }
+    // The extensions: profiles of velocity and pressure with axes, the framing box, the colour
+    // legend, the slice (3D) and the density map (2D, 3D; every 2nd logged frame here).
+    for (rel, component) in [
+        ("profile/velocity", "Points2D:positions"),
+        ("profile/velocity_exact", "LineStrips2D:strips"),
+        ("profile/pressure", "Points2D:positions"),
+        ("profile/pressure_exact", "LineStrips2D:strips"),
+        ("profile/axes/density/lines", "LineStrips2D:strips"),
+        ("profile/axes/density/labels", "Points2D:labels"),
+        ("profile/axes/pressure/labels", "Points2D:labels"),
+    ] {
+        let entity = format!("/{scene}/{rel}");
+        assert_eq!(summary.has(&entity, component), with_profile, "{entity}");
+    }
+    let extent = format!("/{scene}/view_extent");
+    let extent_component = match dim {
+        1 => "Points2D:positions",
+        2 => "LineStrips2D:strips",
+        _ => "LineStrips3D:strips",
+    };
+    assert!(summary.has(&extent, extent_component), "{extent}: {:?}", summary.entities.get(&extent));
+    assert_eq!(summary.steps(&extent), steps);
+    let legend = format!("/{scene}/legend");
+    assert!(summary.has(&legend, "EncodedImage:blob"), "{legend}: {:?}", summary.entities.get(&legend));
+    assert!(summary.steps(&legend) >= 1, "{legend}");
+    let slice = format!("/{scene}/slice");
+    assert_eq!(summary.has(&slice, "Points2D:positions"), dim == 3, "{slice}");
+    if dim == 3 {
+        assert_eq!(summary.steps(&slice), steps);
+        assert!(summary.has(&slice, "density"));
+        assert!(summary.max_points_per_entity[&slice] < 300, "only the particles near z = 0");
+    }
+    let map = format!("/{scene}/map/density");
+    assert_eq!(summary.has(&map, "EncodedImage:blob"), dim >= 2, "{map}");
+    // Steps 0, 2, 4 by the cadence (every 2nd logged frame); 5 is not the last here.
+    assert_eq!(summary.steps(&map), if dim >= 2 { 3 } else { 0 }, "{map}");
 }
 
 #[test]
@@ -117,7 +160,8 @@ fn a_saved_compare_run_holds_the_contract_layout() {
     std::thread::scope(|s| {
         for (name, dim, with_u, with_profile) in scenes {
             let ex = exact(dim, with_profile);
-            let mut scene = recorder.scene(name, dim, "[scene]\nname = \"x\"\n", RecordOptions::default(), ex);
+            let options = RecordOptions { map_every: 2, map_size: 32, ..RecordOptions::default() };
+            let mut scene = recorder.scene(name, dim, "[scene]\nname = \"x\"\n", options, ex);
             s.spawn(move || {
                 for step in 0..=STEPS {
                     assert!(scene.wants(step));
@@ -169,6 +213,7 @@ fn large_frames_are_thinned_to_max_points_and_log_every_is_honoured() {
         log_every: 2,
         max_points: 1000,
         color_by: ColorBy(frame::U), // the scene has no u: falls back to density, says so once
+        ..RecordOptions::default()
     };
     let mut scene = recorder.scene("big", 3, "", options, None);
     for step in 0..=STEPS {
@@ -214,5 +259,58 @@ fn inconsistent_frames_are_refused() {
     assert!(err.contains("h has 9 values for 10 particles"), "{err}");
     drop(scene);
     recorder.close().expect("recording test");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_blast_logs_its_shock_radius_and_the_last_frame_its_map() {
+    let dir = scratch("blast");
+    let path = dir.join("blast.rrd");
+    let preset = blastwave::scene::presets::preset("sedov-2d").expect("preset");
+    let exact = blastwave::reference::for_scene(&preset).expect("exact");
+    let recorder =
+        Recorder::open(&Sink::Save(path.clone()), &blueprint::single("blast", 2, true)).expect("recording test");
+    let options = RecordOptions { blast: true, map_every: 100, map_size: 16, ..RecordOptions::default() };
+    let mut scene = recorder.scene("blast", 2, "", options, exact);
+    for step in 0..STEPS {
+        scene.log(&frame(2, 200, step, true)).expect("recording test");
+    }
+    let last = frame(2, 200, STEPS, true);
+    scene.log_last(&last).expect("recording test");
+    // Nothing moved since: refreshing the last frame logs nothing.
+    assert!(!scene.refresh(&last).expect("recording test"));
+    drop(scene);
+    recorder.close().expect("recording test");
+    let summary = summarize(&path).expect("recording test");
+    let steps = STEPS as usize + 1;
+    assert_eq!(summary.steps("/blast/stats/shock_radius"), steps);
+    assert_eq!(summary.steps("/blast/stats/shock_radius_exact"), steps);
+    // The first frame by the cadence, and the last whatever the cadence.
+    assert_eq!(summary.steps_per_entity["/blast/map/density"].iter().copied().collect::<Vec<_>>(), [0, STEPS as i64]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn scenes_of_one_recording_share_the_frame_and_colour_range_after_a_refresh() {
+    let dir = scratch("shared");
+    let path = dir.join("shared.rrd");
+    let recorder =
+        Recorder::open(&Sink::Save(path.clone()), &blueprint::compare(&[("a", 2), ("b", 2)])).expect("recording test");
+    let mut a = recorder.scene("a", 2, "", RecordOptions::default(), None);
+    let mut b = recorder.scene("b", 2, "", RecordOptions::default(), None);
+    // a finishes first, small; b grows afterwards: a's last frame must be drawn again.
+    let small = frame(2, 100, 0, false);
+    a.log_last(&small).expect("recording test");
+    let mut big = frame(2, 100, 30, false);
+    for d in big.columns.iter_mut().filter(|c| c.field == frame::DENSITY) {
+        d.values.iter_mut().for_each(|v| *v *= 40.0);
+    }
+    b.log_last(&big).expect("recording test");
+    assert!(a.refresh(&small).expect("recording test"), "a's scales moved");
+    assert!(!b.refresh(&big).expect("recording test"), "b drew with the final scales");
+    drop((a, b));
+    recorder.close().expect("recording test");
+    let summary = summarize(&path).expect("recording test");
+    assert!(summary.has("/a/particles", "color_max"));
     std::fs::remove_dir_all(&dir).ok();
 }

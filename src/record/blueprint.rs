@@ -19,7 +19,7 @@
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
-use rerun::blueprint::components::PanelState;
+use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
     Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial2DView,
     Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
@@ -36,14 +36,40 @@ fn root(scene: &str) -> String {
     format!("/{}", EntityPathPart::new(scene).escaped_string())
 }
 
-/// The particle view of a scene: 2D for dimensions 1 and 2, 3D for 3.
+/// What a layout needs to know about one scene.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SceneSpec {
+    /// Scene name (the entity root `/<name>`).
+    pub name: String,
+    /// Dimension, 1 to 3.
+    pub dim: usize,
+    /// True when the scene has an exact solution (profile views and error plot).
+    pub has_profile: bool,
+    /// True for a blast (a `[blast]`): the shock radius is plotted.
+    pub blast: bool,
+}
+
+impl SceneSpec {
+    /// The spec of `scene`.
+    pub fn of(scene: &crate::scene::Scene) -> Self {
+        Self {
+            name: scene.name.clone(),
+            dim: scene.dim,
+            has_profile: scene.exact.is_some(),
+            blast: scene.blast.is_some(),
+        }
+    }
+
+    /// A scene without an exact solution or a blast.
+    pub fn plain(name: &str, dim: usize) -> Self {
+        Self { name: name.to_owned(), dim, has_profile: false, blast: false }
+    }
+}
+
+/// The particle view of a scene: 2D for dimensions 1 and 2, 3D for 3, with the framing box.
 fn particle_view(scene: &str, dim: usize, title: String) -> ContainerLike {
     let origin = root(scene);
-    let mut contents = vec![format!("{origin}/particles")];
-    if dim == 1 {
-        // The invisible corners that give a line of particles a frame (see SceneRecorder).
-        contents.push(format!("{origin}/view_extent"));
-    }
+    let contents = vec![format!("{origin}/particles"), format!("{origin}/view_extent")];
     if dim >= 3 {
         Spatial3DView::new(title).with_origin(origin).with_contents(contents).into()
     } else {
@@ -51,56 +77,141 @@ fn particle_view(scene: &str, dim: usize, title: String) -> ContainerLike {
     }
 }
 
+/// The main picture of a scene: its particle view; for a 3D scene the z = 0 slice, with the 3D
+/// point cloud behind it in a tab (the cube's surface hides the interior), and for 2D and 3D
+/// scenes the density map beside it.
+fn pictures(scene: &str, dim: usize, title: &str) -> ContainerLike {
+    let origin = root(scene);
+    let main: ContainerLike = if dim >= 3 {
+        Tabs::new([
+            Spatial2DView::new(format!("{title} slice z = 0"))
+                .with_origin(origin.clone())
+                .with_contents([format!("{origin}/slice/**")])
+                .into(),
+            particle_view(scene, dim, format!("{title} 3D")),
+        ])
+        .into()
+    } else {
+        particle_view(scene, dim, format!("{title} particles"))
+    };
+    if dim < 2 {
+        return main;
+    }
+    let map = Spatial2DView::new(format!("{title} density map"))
+        .with_origin(format!("{origin}/map"))
+        .with_contents([format!("{origin}/map/**")]);
+    Horizontal::new([main, map.into()]).into()
+}
+
+/// The colour scale of a scene's particle views.
+fn legend(scene: &str) -> ContainerLike {
+    let origin = root(scene);
+    Spatial2DView::new(format!("{scene} colour scale"))
+        .with_origin(format!("{origin}/legend"))
+        .with_contents([format!("{origin}/legend")])
+        .into()
+}
+
+/// The profiles of a scene with an exact solution: density, velocity and pressure against the
+/// coordinate, each with its exact curve and axes.
+fn profiles(scene: &str) -> ContainerLike {
+    let origin = root(scene);
+    let view = |q: &str| -> ContainerLike {
+        let mut contents = vec![
+            format!("{origin}/profile/{q}"),
+            format!("{origin}/profile/{q}_exact"),
+            format!("{origin}/profile/axes/{q}/**"),
+        ];
+        if q == "density" {
+            contents.push(format!("{origin}/profile/view_extent"));
+        }
+        Spatial2DView::new(format!("{scene} {q} profile"))
+            .with_origin(format!("{origin}/profile"))
+            .with_contents(contents)
+            .into()
+    };
+    Horizontal::new([view("density"), view("velocity"), view("pressure")]).into()
+}
+
 /// A time-series view of everything under `/<scene>/stats/<rel>`.
 fn series(scene: &str, rel: &str, title: &str) -> ContainerLike {
     TimeSeriesView::new(title).with_origin(format!("{}/stats/{rel}", root(scene))).into()
 }
 
+/// The shock radius of a blast, measured and exact, in one plot.
+fn shock_series(scene: &str) -> ContainerLike {
+    let stats = format!("{}/stats", root(scene));
+    TimeSeriesView::new("shock radius")
+        .with_origin(stats.clone())
+        .with_contents([format!("{stats}/shock_radius"), format!("{stats}/shock_radius_exact")])
+        .into()
+}
+
 /// The panels around the views: the time panel on `timeline` (`step` for one scene; `time` for a
 /// comparison, so that scenes with different timesteps line up; the viewer would otherwise pick
-/// one itself) and collapsed to its play bar and slider; the blueprint tree and
+/// one itself), following the newest data (a live run shows its current step, a saved one opens
+/// at its last) and collapsed to its play bar and slider; the blueprint tree and
 /// the selection panel collapsed too, so that the views get the window (the top-right toolbar
 /// opens them; hovering a point shows its fields without the selection panel).
 fn with_panels(blueprint: Blueprint, timeline: &str) -> Blueprint {
     blueprint
         .with_auto_views(false)
         .with_auto_layout(false)
-        .with_time_panel(TimePanel::new().with_timeline(timeline).with_state(PanelState::Collapsed))
+        .with_time_panel(
+            TimePanel::new()
+                .with_timeline(timeline)
+                .with_state(PanelState::Collapsed)
+                .with_play_state(PlayState::Following),
+        )
         .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
 }
 
-/// The layout of one scene: its particle view (and density profile, where the scene has an exact
-/// solution) on the left; energy, dt, front radius and density range on the right, with the L1
-/// error (where there is a profile) and tabs for momentum, h, neighbours and the scene's config
-/// below them.
+/// [`single_for`] a scene without a blast.
 pub fn single(name: &str, dim: usize, has_profile: bool) -> Blueprint {
-    let scene = root(name);
-    let mut left = vec![particle_view(name, dim, format!("{name} particles"))];
-    if has_profile {
-        left.push(Spatial2DView::new(format!("{name} density profile")).with_origin(format!("{scene}/profile")).into());
-    }
-    let left: ContainerLike =
-        if left.len() == 1 { left.remove(0) } else { Vertical::new(left).with_row_shares([2.0, 1.0]).into() };
+    single_for(&SceneSpec { name: name.to_owned(), dim, has_profile, blast: false })
+}
 
+/// The layout of one scene: on the left its pictures (particles, or for 3D the z = 0 slice with
+/// the 3D cloud in a tab; the density map beside them in 2D and 3D), the colour scale under them
+/// and, where the scene has an exact solution, the density, velocity and pressure profiles; on
+/// the right energy, dt, front radius (shock radius for a blast) and density range, with the L1
+/// error (where there is a profile) and tabs for momentum, h, neighbours, the front radius of a
+/// blast and the scene's config below them.
+pub fn single_for(spec: &SceneSpec) -> Blueprint {
+    let name = spec.name.as_str();
+    let scene = root(name);
+    let mut left = vec![pictures(name, spec.dim, name), legend(name)];
+    let mut shares = vec![5.0, 0.9];
+    if spec.has_profile {
+        left.push(profiles(name));
+        shares.push(2.6);
+    }
+    let left: ContainerLike = Vertical::new(left).with_row_shares(shares).into();
+
+    let radius = if spec.blast { shock_series(name) } else { series(name, "front_radius", "front radius") };
     let plots = Grid::new([
         series(name, "energy", "energy"),
         series(name, "dt", "dt"),
-        series(name, "front_radius", "front radius"),
+        radius,
         series(name, "density", "density min/max"),
     ])
     .with_grid_columns(2);
-    let more = Tabs::new([
+    let mut tabs = vec![
         TimeSeriesView::new("momentum")
             .with_origin(format!("{scene}/stats"))
             .with_contents([format!("{scene}/stats/momentum"), format!("{scene}/stats/angular_momentum")])
             .into(),
         series(name, "h", "h min/max"),
         series(name, "neighbours", "neighbours"),
-        TextDocumentView::new("config").with_origin(format!("{scene}/config")).into(),
-    ]);
+    ];
+    if spec.blast {
+        tabs.push(series(name, "front_radius", "front radius"));
+    }
+    tabs.push(TextDocumentView::new("config").with_origin(format!("{scene}/config")).into());
+    let more = Tabs::new(tabs);
     // The error plot shares the bottom row with the tabs, so that no grid cell stays empty.
-    let bottom: ContainerLike = if has_profile {
+    let bottom: ContainerLike = if spec.has_profile {
         Horizontal::new([series(name, "error", "L1 density error"), more.into()]).into()
     } else {
         more.into()
@@ -110,24 +221,40 @@ pub fn single(name: &str, dim: usize, has_profile: bool) -> Blueprint {
     with_panels(Blueprint::new(Horizontal::new([left, right.into()]).with_column_shares([3.0, 2.0])), "step")
 }
 
-/// The layout of `compare`: the scenes' particle views side by side on top; below, one plot per
-/// statistic (dt, total energy, front radius, max density) overlaying every scene's series.
+/// [`compare_for`] scenes without exact solutions or blasts.
 pub fn compare(scenes: &[(&str, usize)]) -> Blueprint {
-    let views = scenes.iter().map(|&(name, dim)| particle_view(name, dim, name.to_owned()));
-    let overlay = |rel: &str, title: &str| -> ContainerLike {
+    let specs: Vec<SceneSpec> = scenes.iter().map(|&(name, dim)| SceneSpec::plain(name, dim)).collect();
+    compare_for(&specs)
+}
+
+/// The layout of `compare`: the scenes' pictures side by side on top (particles or slice, and the
+/// density map; every scene framed on the same box and coloured over the same range), each with
+/// its colour scale under it; below, one plot per statistic (dt, total energy, front radius,
+/// the shock radius if a scene is a blast, max density) overlaying every scene's series, one
+/// colour per scene.
+pub fn compare_for(scenes: &[SceneSpec]) -> Blueprint {
+    let columns = scenes.iter().map(|s| -> ContainerLike {
+        Vertical::new([pictures(&s.name, s.dim, &s.name), legend(&s.name)]).with_row_shares([5.0, 1.0]).into()
+    });
+    let overlay = |rels: &[&str], title: &str| -> ContainerLike {
         TimeSeriesView::new(title)
             .with_origin("/")
-            .with_contents(scenes.iter().map(|(name, _)| format!("{}/stats/{rel}", root(name))))
+            .with_contents(scenes.iter().flat_map(|s| rels.iter().map(|rel| format!("{}/stats/{rel}", root(&s.name)))))
             .into()
     };
-    let plots = Horizontal::new([
-        overlay("dt", "dt"),
-        overlay("energy/total", "total energy"),
-        overlay("front_radius", "front radius"),
-        overlay("density/max", "max density"),
-    ]);
+    let mut plots = vec![
+        overlay(&["dt"], "dt"),
+        overlay(&["energy/total"], "total energy"),
+        overlay(&["front_radius"], "front radius"),
+    ];
+    if scenes.iter().any(|s| s.blast) {
+        plots.push(overlay(&["shock_radius", "shock_radius_exact"], "shock radius"));
+    }
+    plots.push(overlay(&["density/max"], "max density"));
     with_panels(
-        Blueprint::new(Vertical::new([Horizontal::new(views).into(), plots.into()]).with_row_shares([2.0, 1.0])),
+        Blueprint::new(
+            Vertical::new([Horizontal::new(columns).into(), Horizontal::new(plots).into()]).with_row_shares([2.2, 1.0]),
+        ),
         "time",
     )
 }
@@ -135,17 +262,10 @@ pub fn compare(scenes: &[(&str, usize)]) -> Blueprint {
 /// A layout to be kept as a file under `blueprints/` (`blastwave blueprint --out DIR`).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Layout {
-    /// [`single`] for one scene.
-    Single {
-        /// Scene name (the entity root `/<name>`).
-        name: String,
-        /// Dimension, 1 to 3.
-        dim: usize,
-        /// True when the scene has an exact solution (profile view and error plot).
-        has_profile: bool,
-    },
-    /// [`compare`] for these scenes (name, dimension), in this order.
-    Compare(Vec<(String, usize)>),
+    /// [`single_for`] one scene.
+    Single(SceneSpec),
+    /// [`compare_for`] these scenes, in this order.
+    Compare(Vec<SceneSpec>),
 }
 
 impl Layout {
@@ -156,9 +276,9 @@ impl Layout {
             s.chars().map(|c| if c.is_ascii_alphanumeric() || "._-".contains(c) { c } else { '_' }).collect()
         };
         match self {
-            Self::Single { name, .. } => format!("{}.rbl", clean(name)),
+            Self::Single(spec) => format!("{}.rbl", clean(&spec.name)),
             Self::Compare(scenes) => {
-                let names: Vec<String> = scenes.iter().map(|(name, _)| clean(name)).collect();
+                let names: Vec<String> = scenes.iter().map(|s| clean(&s.name)).collect();
                 format!("compare-{}.rbl", names.join("-"))
             }
         }
@@ -167,11 +287,8 @@ impl Layout {
     /// The blueprint itself.
     pub fn blueprint(&self) -> Blueprint {
         match self {
-            Self::Single { name, dim, has_profile } => single(name, *dim, *has_profile),
-            Self::Compare(scenes) => {
-                let scenes: Vec<(&str, usize)> = scenes.iter().map(|(name, dim)| (name.as_str(), *dim)).collect();
-                compare(&scenes)
-            }
+            Self::Single(spec) => single_for(spec),
+            Self::Compare(scenes) => compare_for(scenes),
         }
     }
 }
@@ -387,9 +504,9 @@ pub fn standard_layouts() -> Vec<Layout> {
     let mut layouts: Vec<Layout> = crate::scene::presets::PRESETS
         .iter()
         .filter_map(|(name, _)| crate::scene::presets::preset(name))
-        .map(|s| Layout::Single { name: s.name.clone(), dim: s.dim, has_profile: s.exact.is_some() })
+        .map(|s| Layout::Single(SceneSpec::of(&s)))
         .collect();
-    layouts.push(Layout::Compare(vec![("square-2d".into(), 2), ("asymmetric-2d".into(), 2)]));
+    layouts.push(Layout::Compare(vec![SceneSpec::plain("square-2d", 2), SceneSpec::plain("asymmetric-2d", 2)]));
     layouts
 }
 
@@ -401,8 +518,8 @@ mod tests {
     fn layouts_write_and_check_as_a_set() {
         let dir = std::env::temp_dir().join(format!("bw-layouts-{}", std::process::id()));
         let layouts = [
-            Layout::Single { name: "sedov-2d".to_owned(), dim: 2, has_profile: true },
-            Layout::Compare(vec![("a b".to_owned(), 1), ("c".to_owned(), 3)]),
+            Layout::Single(SceneSpec { name: "sedov-2d".to_owned(), dim: 2, has_profile: true, blast: true }),
+            Layout::Compare(vec![SceneSpec::plain("a b", 1), SceneSpec::plain("c", 3)]),
         ];
         assert_eq!(layouts[1].file_name(), "compare-a_b-c.rbl");
         assert_eq!(stale_files(&dir, &layouts).expect("blueprint test I/O").len(), 2);
@@ -431,6 +548,11 @@ mod tests {
         assert_ne!(a, c);
         let d = canonical(&single("sedov-2d", 3, true)).expect("blueprint test I/O");
         assert_ne!(a, d);
+        let blast = SceneSpec { name: "sedov-2d".to_owned(), dim: 2, has_profile: true, blast: true };
+        let e = canonical(&single_for(&blast)).expect("blueprint test I/O");
+        assert!(e.contains("/sedov-2d/stats/shock_radius_exact"), "{e}");
+        assert!(a.contains("/sedov-2d/profile/axes/velocity/**") && a.contains("/sedov-2d/map/**"), "{a}");
+        assert!(d.contains("/sedov-2d/slice/**"), "{d}");
     }
 
     #[test]

@@ -78,6 +78,11 @@ impl Colormap {
         Self { lut }
     }
 
+    /// The colormap's name, for legends.
+    pub fn name(&self) -> &'static str {
+        "viridis"
+    }
+
     /// RGB for a position t in [0, 1].
     #[inline]
     pub fn rgb(&self, t: f64) -> [u8; 3] {

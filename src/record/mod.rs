@@ -19,6 +19,8 @@
 
 mod colormap;
 mod error;
+mod legend;
+mod scales;
 mod scene;
 mod sink;
 
@@ -34,7 +36,10 @@ use std::time::Duration;
 
 pub use colormap::{ColorScale, LOG_SCALE_RATIO};
 pub use error::RecordError;
-pub use scene::{RADIUS_PER_H, RADIUS_PER_H_1D, RADIUS_PER_H_3D, SceneRecorder};
+pub use scales::SharedScales;
+pub use scene::{
+    RADIUS_CAP_2D, RADIUS_CAP_3D, RADIUS_PER_H, RADIUS_PER_H_1D, RADIUS_PER_H_3D, RADIUS_PER_H_SLICE, SceneRecorder,
+};
 
 use rerun::RecordingStream;
 use rerun::blueprint::{Blueprint, BlueprintActivation};
@@ -175,7 +180,19 @@ impl FromStr for ColorBy {
     }
 }
 
-/// What a scene records (the `--log-every`, `--max-points` and `--color-by` flags).
+/// Default `--map-every`: a density map on every 10th logged frame (and the last).
+pub const DEFAULT_MAP_EVERY: u64 = 10;
+
+/// Default `--map-size`: pixels along the longer side of the density map.
+pub const DEFAULT_MAP_SIZE: usize = 256;
+
+/// One colour per scene for all of its series in `compare` (Okabe & Ito 2008, the colour-blind
+/// safe palette; black left out for the dark theme).
+pub const SCENE_COLORS: [[u8; 3]; 7] =
+    [[230, 159, 0], [86, 180, 233], [0, 158, 115], [240, 228, 66], [0, 114, 178], [213, 94, 0], [204, 121, 167]];
+
+/// What a scene records (the `--log-every`, `--max-points`, `--color-by`, `--map-every` and
+/// `--map-size` flags, and what the scene tells the recorder about itself).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RecordOptions {
     /// Log every K-th step (default 1; 0 is treated as 1). See [`SceneRecorder::wants`].
@@ -185,11 +202,32 @@ pub struct RecordOptions {
     pub max_points: usize,
     /// The field that colours the points (default density).
     pub color_by: ColorBy,
+    /// Draw the density map (`map/density`, 2D and 3D scenes) on every K-th logged frame and on
+    /// the last one (default [`DEFAULT_MAP_EVERY`]); 0 draws none.
+    pub map_every: u64,
+    /// Pixels along the longer side of the density map (default [`DEFAULT_MAP_SIZE`]).
+    pub map_size: usize,
+    /// The scene's kernel, which the density map interpolates with.
+    pub kernel: crate::kernel::KernelKind,
+    /// The scene is a blast (it has a `[blast]`): `stats/shock_radius` is logged.
+    pub blast: bool,
+    /// One colour for all the scene's series (`compare`: [`SCENE_COLORS`]); `None` lets the
+    /// viewer colour each series.
+    pub series_color: Option<[u8; 3]>,
 }
 
 impl Default for RecordOptions {
     fn default() -> Self {
-        Self { log_every: 1, max_points: 2_000_000, color_by: ColorBy::DENSITY }
+        Self {
+            log_every: 1,
+            max_points: 2_000_000,
+            color_by: ColorBy::DENSITY,
+            map_every: DEFAULT_MAP_EVERY,
+            map_size: DEFAULT_MAP_SIZE,
+            kernel: crate::kernel::KernelKind::M4,
+            blast: false,
+            series_color: None,
+        }
     }
 }
 
@@ -212,6 +250,8 @@ pub struct Recorder {
     flush_timeout: Duration,
     dropped: Arc<sink::DropCounter>,
     closed: Arc<AtomicBool>,
+    /// The framing box and colour ranges shared by the scenes of this recording.
+    scales: Arc<SharedScales>,
     /// Set when a flush timed out: the viewer is stalled, and waiting for it again is pointless.
     stalled: AtomicBool,
     /// The web-viewer HTTP server, kept alive as long as the recording (`--serve`).
@@ -256,6 +296,7 @@ impl Recorder {
             flush_timeout,
             dropped,
             closed: Arc::new(AtomicBool::new(false)),
+            scales: Arc::default(),
             stalled: AtomicBool::new(false),
             #[cfg(feature = "web_viewer")]
             _web_server: std::sync::Mutex::new(None),
@@ -288,7 +329,8 @@ impl Recorder {
     }
 
     /// The logger of one scene; logs the static `/<name>/config` (the resolved scene as TOML) and
-    /// the series styles at once. `dim` is 1, 2 or 3.
+    /// the series styles at once. `dim` is 1, 2 or 3. Every scene of one recorder frames the same
+    /// box and colours each field over the same range (fair side-by-side views).
     /// `exact` is the scene's exact solution, if it has one: the recorder draws its profile and
     /// logs the live L1 error against it.
     pub fn scene(
@@ -299,7 +341,16 @@ impl Recorder {
         options: RecordOptions,
         exact: Option<Box<dyn crate::reference::Exact>>,
     ) -> SceneRecorder {
-        SceneRecorder::new(self.stream.clone(), Arc::clone(&self.closed), name, dim, config_toml, options, exact)
+        SceneRecorder::new(
+            self.stream.clone(),
+            Arc::clone(&self.closed),
+            Arc::clone(&self.scales),
+            name,
+            dim,
+            config_toml,
+            options,
+            exact,
+        )
     }
 
     /// One line saying where the data goes, to print when the run starts.
@@ -480,7 +531,9 @@ fn open_served(blueprint: &Blueprint) -> Result<Recorder, RecordError> {
     let server = rerun::serve_web_viewer(rerun::web_viewer::WebViewerConfig {
         bind_ip: "127.0.0.1".to_owned(),
         connect_to: vec![grpc_url.clone()],
-        open_browser: true,
+        // Without a display a browser cannot open (and the attempt may print errors); the URL is
+        // printed either way.
+        open_browser: can_open_window(),
         ..Default::default()
     })
     .map_err(|err| RecordError::Serve(err.to_string()))?;
@@ -491,6 +544,7 @@ fn open_served(blueprint: &Blueprint) -> Result<Recorder, RecordError> {
         flush_timeout: NETWORK_FLUSH_TIMEOUT,
         dropped: Arc::new(sink::DropCounter::default()),
         closed: Arc::new(AtomicBool::new(false)),
+        scales: Arc::default(),
         stalled: AtomicBool::new(false),
         _web_server: std::sync::Mutex::new(Some(Box::new(server))),
     })
