@@ -1,26 +1,28 @@
 #!/usr/bin/env bash
 # Screenshot of a blastwave recording as the real viewer shows it, without a display.
 #
-#   scripts/screenshot.sh REC.rrd OUT.png [WAIT_SECONDS]
+#   scripts/screenshot.sh REC.rrd OUT.png [WAIT_SECONDS [LAYOUT.rbl]]
 #
 # Starts the pip viewer (`pip install rerun-sdk==0.36.3`; software Vulkan from Debian's
 # `mesa-vulkan-drivers`) headless on 127.0.0.1 at a free port, waits for the start-up
 # notifications to fade, asks it for a 1280x800 screenshot and stops it: no viewer process is
 # left running, whatever happens (the trap stops its process group).
-# The layout is the one stored in the recording; it follows the newest data, so the picture is
+# The layout is the one stored in the recording (or LAYOUT.rbl); it follows the newest data, so the picture is
 # the recording's last step (record a shorter run with --max-steps for an earlier step).
 set -euo pipefail
 
 rrd=$(realpath "$1")
 out=$(realpath -m "$2")
 wait_s=${3:-12}
+layout=()
+[ -n "${4:-}" ] && layout=("$(realpath "$4")")
 port=${SCREENSHOT_PORT:-$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')}
 
 command -v rerun >/dev/null || { echo "screenshot: no rerun viewer on the PATH (pip install rerun-sdk==0.36.3)" >&2; exit 2; }
 log=$(mktemp)
 # In a session of its own: `rerun` may be a wrapper (pip, pyenv) that starts the viewer as a
 # child, so the whole process group is stopped, not only the process started here.
-setsid rerun --headless --bind 127.0.0.1 --port "$port" "$rrd" --window-size 1280x800 >"$log" 2>&1 &
+setsid rerun --headless --bind 127.0.0.1 --port "$port" "$rrd" "${layout[@]}" --window-size 1280x800 >"$log" 2>&1 &
 viewer=$!
 cleanup() {
     kill -TERM -- "-$viewer" 2>/dev/null || true

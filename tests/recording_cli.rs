@@ -42,6 +42,9 @@ fn check_scene(rrd: &Path, scene: &str, steps: usize, exact: bool) {
         assert!(particles.contains(c), "particles carry {c}: {particles:?}");
     }
     assert!(s.static_entities.contains(&format!("/{scene}/config")), "static config");
+    // The framing box at every step, and at least one colour legend.
+    assert_eq!(s.steps(&format!("/{scene}/view_extent")), steps, "view_extent");
+    assert!(s.steps(&format!("/{scene}/legend")) >= 1, "legend");
     assert!(s.timelines.contains("step") && s.timelines.contains("time"), "{:?}", s.timelines);
     assert!(s.blueprint_stores >= 1, "a blueprint is sent with the recording");
 }
@@ -148,4 +151,38 @@ fn committed_blueprint_files_are_current() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("blueprints");
     let stale = stale_files(&dir, &standard_layouts()).expect("read blueprints");
     assert!(stale.is_empty(), "stale layouts (run `blastwave blueprint --out blueprints`): {stale:?}");
+}
+
+#[test]
+fn a_blast_records_its_shock_radius_slice_and_map_and_says_so_at_the_end() {
+    let dir = scratch("blast");
+    let rrd = dir.join("s.rrd");
+    let o = blastwave(
+        &["run", "sedov-3d", "--particles", "1000", "--max-steps", "4", "--map-every", "3", "--save", rrd.to_str().expect("p")],
+        &dir,
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("shock radius") && err.contains("(exact"), "{err}");
+    assert!(!err.contains("front radius") && !err.contains("viscous heat"), "an ideal gas keeps its heat: {err}");
+    check_scene(&rrd, "sedov-3d", 5, true);
+    let s = summarize(&rrd).expect("decodable recording");
+    for e in ["stats/shock_radius", "stats/shock_radius_exact", "slice", "view_extent"] {
+        assert_eq!(s.steps(&format!("/sedov-3d/{e}")), 5, "{e}");
+    }
+    // Steps 0 and 3 by the cadence, and the last step.
+    assert_eq!(s.steps("/sedov-3d/map/density"), 3);
+    assert!(s.has("/sedov-3d/legend", "EncodedImage:blob"));
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_barotropic_cloud_reports_its_front_and_that_viscous_heat_is_not_kept() {
+    let dir = scratch("baro");
+    let o = blastwave(&["run", "square-2d", "--max-steps", "3", "--headless"], &dir);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("front radius") && err.contains("viscous heat is not kept"), "{err}");
+    assert!(!err.contains("shock radius"), "{err}");
+    let _ = std::fs::remove_dir_all(dir);
 }
