@@ -69,9 +69,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("frame build          {:8.1} ms", frame * 1e3);
     println!("logging (no map)     {:8.1} ms", log * 1e3);
     println!("density map {}^2    {:8.1} ms interpolation only", record::DEFAULT_MAP_SIZE, map * 1e3);
-    println!("logging with a map   {:8.1} ms (a map costs {:.1} ms; drawn every {every} logged steps)", mapped * 1e3, map_logged * 1e3);
-    println!("viewer cost per step {:8.1} ms = {:.1} % of the step (every step logged, default maps)", per_step * 1e3, 100.0 * per_step / step);
-    println!("recording            {:8.2} MB for {steps} frames of both loggers", std::fs::metadata(&rrd)?.len() as f64 / 1e6);
+    println!(
+        "logging with a map   {:8.1} ms (a map costs {:.1} ms; drawn every {every} logged steps)",
+        mapped * 1e3,
+        map_logged * 1e3
+    );
+    println!(
+        "viewer cost per step {:8.1} ms = {:.1} % of the step (every step logged, default maps)",
+        per_step * 1e3,
+        100.0 * per_step / step
+    );
+    println!(
+        "recording            {:8.2} MB for {steps} frames of both loggers",
+        std::fs::metadata(&rrd)?.len() as f64 / 1e6
+    );
     std::fs::remove_file(&rrd).ok();
     Ok(())
 }

@@ -10,8 +10,12 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 shots="$here/docs/shots"
 mkdir -p "$shots"
-cargo build --quiet --release --manifest-path "$here/Cargo.toml" --bin blastwave
-bin="${CARGO_TARGET_DIR:-$here/target}/release/blastwave"
+# BLASTWAVE=path/to/blastwave uses that binary instead of building the release one.
+bin=${BLASTWAVE:-}
+if [ -z "$bin" ]; then
+    cargo build --quiet --release --manifest-path "$here/Cargo.toml" --bin blastwave
+    bin="${CARGO_TARGET_DIR:-$here/target}/release/blastwave"
+fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The browser viewer, checked in a real browser: builds blastwave with the `web_viewer` feature,
 # serves a short run (`--serve`, on 127.0.0.1), opens the page in headless Chromium (Debian's
-# `chromium` package, software WebGL), takes a screenshot and fails unless particles show on it.
+# `chromium` package, software WebGL, driven by Playwright from npm), takes a screenshot and
+# fails unless particles show on it.
 #
 #   scripts/web-viewer-check.sh [OUT.png]        (default: web-viewer.png)
 #
@@ -47,14 +48,34 @@ done
 [ -n "$url" ] || { echo "web-viewer-check: the server printed no URL" >&2; cat "$work/serve.log" >&2; exit 1; }
 echo "web-viewer-check: $url" >&2
 
-# The flags that keep Chromium from reaching out of this machine, and software WebGL. The
-# virtual time budget lets the page load the viewer, connect and draw before the picture.
-chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
-    --disable-background-networking --disable-component-update --disable-sync \
-    --user-data-dir="$work/profile" --use-angle=swiftshader --enable-unsafe-swiftshader \
-    --window-size=1280,800 --virtual-time-budget="${WEB_CHECK_BUDGET_MS:-40000}" \
-    --screenshot="$out" "$url" >"$work/chromium.log" 2>&1 || true
-[ -s "$out" ] || { echo "web-viewer-check: no screenshot" >&2; tail -5 "$work/chromium.log" >&2; exit 1; }
+# Playwright (the npm package playwright-core, installed once under $cache; it drives Debian's
+# Chromium and downloads no browser) loads the page and waits in real time: the viewer is a
+# WebAssembly bundle that compiles, connects to the gRPC server and draws.
+cache=${WEB_CHECK_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/blastwave-web-check}
+if [ ! -d "$cache/node_modules/playwright-core" ]; then
+    command -v npm >/dev/null || { echo "web-viewer-check: needs npm for playwright-core" >&2; exit 2; }
+    mkdir -p "$cache"
+    npm install --silent --no-audit --no-fund --prefix "$cache" playwright-core@1 >&2
+fi
+# The flags keep Chromium from reaching out of this machine; WebGL is software (SwiftShader).
+NODE_PATH="$cache/node_modules" node - "$url" "$out" "${WEB_CHECK_WAIT_MS:-25000}" <<'JS'
+const { chromium } = require("playwright-core");
+const [url, out, waitMs] = process.argv.slice(2);
+(async () => {
+  const browser = await chromium.launch({
+    executablePath: "/usr/bin/chromium",
+    args: ["--no-sandbox", "--disable-quic", "--no-first-run", "--disable-background-networking",
+           "--disable-component-update", "--disable-sync",
+           "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"],
+  });
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  await page.goto(url, { waitUntil: "load", timeout: 60000 });
+  await page.waitForTimeout(Number(waitMs));
+  await page.screenshot({ path: out });
+  await browser.close();
+})().catch((e) => { console.error(`web-viewer-check: ${e}`); process.exit(1); });
+JS
+[ -s "$out" ] || { echo "web-viewer-check: no screenshot" >&2; exit 1; }
 
 # Particles are drawn in viridis colours; the viewer's own interface is grey with a few blue
 # accents. Count the pixels close to a viridis colour from its green-to-yellow half (which
@@ -67,7 +88,7 @@ anchors = [(38, 130, 142), (31, 150, 139), (32, 168, 132), (53, 183, 121), (94, 
            (144, 215, 67), (196, 225, 39), (253, 231, 37)]
 img = Image.open(sys.argv[1]).convert("RGB")
 hits = 0
-for r, g, b in img.getdata():
+for r, g, b in img.get_flattened_data() if hasattr(img, 'get_flattened_data') else img.getdata():
     if max(r, g, b) - min(r, g, b) < 60:
         continue
     if any(abs(r - a) + abs(g - c) + abs(b - d) < 45 for a, c, d in anchors):

@@ -637,7 +637,8 @@ impl Output {
         if let Some(w) = why {
             eprintln!("note: {w}; recording to {} instead", fallback.display());
         }
-        if !c.quiet {
+        // the address of a served viewer is said even with --quiet: there is no other way to it
+        if !c.quiet || matches!(sink, Sink::Serve) {
             eprintln!("{}", recorder.describe());
         }
         let layout_file = Some(Path::new("blueprints").join(layout.file_name())).filter(|p| p.exists());

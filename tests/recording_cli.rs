@@ -158,7 +158,18 @@ fn a_blast_records_its_shock_radius_slice_and_map_and_says_so_at_the_end() {
     let dir = scratch("blast");
     let rrd = dir.join("s.rrd");
     let o = blastwave(
-        &["run", "sedov-3d", "--particles", "1000", "--max-steps", "4", "--map-every", "3", "--save", rrd.to_str().expect("p")],
+        &[
+            "run",
+            "sedov-3d",
+            "--particles",
+            "1000",
+            "--max-steps",
+            "4",
+            "--map-every",
+            "3",
+            "--save",
+            rrd.to_str().expect("p"),
+        ],
         &dir,
     );
     let err = String::from_utf8_lossy(&o.stderr);

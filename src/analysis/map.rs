@@ -48,7 +48,7 @@ impl Grid {
     pub fn covering(x: [f64; 2], y: [f64; 2], pixels: usize) -> Option<Grid> {
         let (w, h) = (x[1] - x[0], y[1] - y[0]);
         let long = w.max(h);
-        if !(long.is_finite() && long > 0.0 && w >= 0.0 && h >= 0.0) || !(1..=MAX_PIXELS).contains(&pixels) {
+        if !(long.is_finite() && long > 0.0 && w >= 0.0 && h >= 0.0 && (1..=MAX_PIXELS).contains(&pixels)) {
             return None;
         }
         let pixel = long / pixels as f64;
@@ -151,7 +151,7 @@ fn footprint(s: &Splat, grid: &Grid) -> Option<([usize; 2], [usize; 2])> {
     let c1 = ((s.x + s.reach - grid.x_min) / grid.pixel - 0.5).floor().min(last_col);
     let r0 = ((grid.y_max - s.y - s.reach) / grid.pixel - 0.5).ceil().max(0.0);
     let r1 = ((grid.y_max - s.y + s.reach) / grid.pixel - 0.5).floor().min(last_row);
-    (c0 <= c1 && r0 <= r1).then(|| ([r0 as usize, r1 as usize], [c0 as usize, c1 as usize]))
+    (c0 <= c1 && r0 <= r1).then_some(([r0 as usize, r1 as usize], [c0 as usize, c1 as usize]))
 }
 
 fn banded<K: Kernel>(frame: &Frame, grid: &Grid) -> Option<DensityMap> {

@@ -1,5 +1,5 @@
 //! Quantities computed from a [`Frame`] for looking at a run: the cloud's bounding box, the blast's
-//! shock radius ([`shock`]), the particles near a plane ([`slice`]) and the SPH-interpolated
+//! shock radius ([`shock`]), the particles near a plane ([`slice`](mod@slice)) and the SPH-interpolated
 //! density on a pixel grid ([`map`]).
 //!
 //! Pure functions of a frame, without any dependency on the viewer: the recorder draws what they

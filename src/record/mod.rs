@@ -38,7 +38,8 @@ pub use colormap::{ColorScale, LOG_SCALE_RATIO};
 pub use error::RecordError;
 pub use scales::SharedScales;
 pub use scene::{
-    RADIUS_CAP_2D, RADIUS_CAP_3D, RADIUS_PER_H, RADIUS_PER_H_1D, RADIUS_PER_H_3D, RADIUS_PER_H_SLICE, SceneRecorder,
+    RADIUS_CAP_1D, RADIUS_CAP_2D, RADIUS_CAP_3D, RADIUS_PER_H, RADIUS_PER_H_1D, RADIUS_PER_H_3D, RADIUS_PER_H_SLICE,
+    SceneRecorder,
 };
 
 use rerun::RecordingStream;

@@ -38,13 +38,17 @@ pub const RADIUS_PER_H: f32 = 0.4;
 
 /// Point radius as a fraction of h in 1D (dimensionless). A chain of touching discs along a line
 /// is a hairline at any useful zoom; discs of radius h overlap into a continuous bar whose
-/// thickness shows h, thin in the dense gas and thick where it rarefies.
+/// thickness shows h, thin in the dense gas and thick where it rarefies (up to [`RADIUS_CAP_1D`]).
 pub const RADIUS_PER_H_1D: f32 = 1.0;
 
 /// Point radius as a fraction of h in 3D (dimensionless). Touching opaque spheres would make the
 /// outer shell a closed surface and hide the whole interior; at a quarter of h (about 0.3 of the
 /// spacing) the cloud stays porous and the colours of the core show through.
 pub const RADIUS_PER_H_3D: f32 = 0.25;
+
+/// Largest 1D point radius as a fraction of the line's length (dimensionless): the free ends of a
+/// tube rarefy, and discs of radius h there would grow into blobs taller than the view.
+pub const RADIUS_CAP_1D: f32 = 0.015;
 
 /// Largest 2D point radius as a fraction of the framed box's largest side (dimensionless):
 /// 0.8 % is 4 pixels in a 500-pixel view. Without it the thin outer particles of an expanding
@@ -67,7 +71,8 @@ const PROFILE_LINE_RADIUS_UI: f32 = 1.0;
 const PROFILE_POINT_COLOR: [u8; 3] = [70, 130, 180];
 const PROFILE_EXACT_COLOR: [u8; 3] = [220, 50, 47];
 const AXIS_COLOR: [u8; 3] = [140, 140, 140];
-const AXIS_LABEL_COLOR: [u8; 3] = [210, 210, 210];
+/// Mid grey: readable on the dark theme and on the light one a browser may pick.
+const AXIS_LABEL_COLOR: [u8; 3] = [150, 150, 150];
 const AXIS_LINE_RADIUS_UI: f32 = 0.5;
 
 /// The framing outline: faint, so that it reads as a frame and not as data.
@@ -523,18 +528,16 @@ impl SceneRecorder {
         if self.dim == 3 {
             self.log_slice(frame, values, &scale, &frame_box, time);
         }
-        let title = format!(
-            "{field} ({}, {} scale)    view {} x {}",
-            self.colormap.name(),
-            scale.kind(),
-            scales::label(frame_box.size(0)),
-            scales::label(frame_box.size(1)),
-        );
-        if self.legend_drawn.as_ref() != Some(&(title.clone(), scale)) {
-            if let Some(image) = self.legend_image(&title, &scale, legend::LEGEND_SIZE) {
-                self.row(self.paths.legend.clone(), time.clone(), &[&image]);
-                self.legend_drawn = Some((title, scale));
-            }
+        let view = match self.dim {
+            1 => scales::label(frame_box.size(0)),
+            _ => format!("{} x {}", scales::label(frame_box.size(0)), scales::label(frame_box.size(1))),
+        };
+        let title = format!("{field} ({}, {} scale)    view {view}", self.colormap.name(), scale.kind());
+        if self.legend_drawn.as_ref() != Some(&(title.clone(), scale))
+            && let Some(image) = self.legend_image(&title, &scale, legend::LEGEND_SIZE)
+        {
+            self.row(self.paths.legend.clone(), time.clone(), &[&image]);
+            self.legend_drawn = Some((title, scale));
         }
         if let Some(map_scale) = map_scale {
             self.log_map(frame, &map_scale, &frame_box, time);
@@ -625,7 +628,7 @@ impl SceneRecorder {
         let colors = self.colors_of(color_values.iter().step_by(stride), scale);
         let side = frame_box.largest_side() as f32;
         let (radius_per_h, cap) = match self.dim {
-            1 => (RADIUS_PER_H_1D, f32::INFINITY),
+            1 => (RADIUS_PER_H_1D, RADIUS_CAP_1D * side),
             2 => (RADIUS_PER_H, RADIUS_CAP_2D * side),
             _ => (RADIUS_PER_H_3D, RADIUS_CAP_3D * side),
         };
@@ -737,14 +740,14 @@ impl SceneRecorder {
         let what = if self.dim == 3 { "SPH density at z = 0" } else { "SPH density" };
         let title = format!("{what} ({}, {})", self.colormap.name(), scale.kind());
         let key = (title.clone(), *scale, [grid.width, grid.height]);
-        if self.map_legend_drawn.as_ref() != Some(&key) {
-            if let Some(legend) = self.legend_image(&title, scale, legend::MAP_LEGEND_SIZE) {
-                // Under the map, scaled to its width (in map pixels).
-                let fit = w as f32 / legend::MAP_LEGEND_SIZE.0 as f32;
-                let place = rerun::Transform3D::from_translation_scale([0.0, h as f32 + MAP_LEGEND_GAP, 0.0], fit);
-                self.row(self.paths.map_legend.clone(), time.clone(), &[&legend, &place]);
-                self.map_legend_drawn = Some(key);
-            }
+        if self.map_legend_drawn.as_ref() != Some(&key)
+            && let Some(legend) = self.legend_image(&title, scale, legend::MAP_LEGEND_SIZE)
+        {
+            // Under the map, scaled to its width (in map pixels).
+            let fit = w as f32 / legend::MAP_LEGEND_SIZE.0 as f32;
+            let place = rerun::Transform3D::from_translation_scale([0.0, h as f32 + MAP_LEGEND_GAP, 0.0], fit);
+            self.row(self.paths.map_legend.clone(), time.clone(), &[&legend, &place]);
+            self.map_legend_drawn = Some(key);
         }
     }
 
@@ -783,7 +786,7 @@ impl SceneRecorder {
             let exact_v: Vec<f64> = exact_states.iter().map(|s| q.exact(*s)).collect();
             let (x_lo, x_hi) = finite_range(r.iter().chain(&exact_r), EMPTY_RANGE);
             let (y_lo, y_hi) = finite_range(values.iter().chain(&exact_v), (0.0, 0.0));
-            if !(x_lo < x_hi) {
+            if x_lo.partial_cmp(&x_hi) != Some(std::cmp::Ordering::Less) {
                 continue;
             }
             let y_hi = if y_hi > y_lo { y_hi } else { y_lo + 1.0 };
