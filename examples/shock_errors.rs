@@ -4,14 +4,26 @@
 //! (sL1 = mean |rho - rho_exact| / 4 over r < 0.5; the shock radius from the vertex of a parabola
 //! through the peak of 0.01-wide radial density bins; the total energy change).
 //!
+//! A scheme name may end in `+global` or `+individual` (the stepping; default the preset's) and
+//! `+ac0` (no conductivity); `SEDOV_N` sets the Sedov particle count (default the preset's 32^3).
+//!
 //! cargo run --release --example shock_errors [-- sod|sedov] [SCHEME ...]
 
 use blastwave::frame::Frame;
-use blastwave::physics::SchemeSpec;
+use blastwave::physics::{SchemeSpec, Stepping};
 use blastwave::scene::{Scene, presets::preset};
 use blastwave::solver::{RunOptions, build};
 
 fn with_scheme(mut scene: Scene, scheme: &str) -> Scene {
+    let mut scheme = scheme.to_string();
+    if let Some(s) = scheme.strip_suffix("+individual") {
+        scene.physics.stepping = Stepping::Individual { dt_max: None };
+        scheme = s.to_string();
+    } else if let Some(s) = scheme.strip_suffix("+global") {
+        scene.physics.stepping = Stepping::Global;
+        scheme = s.to_string();
+    }
+    let scheme = scheme.as_str();
     let SchemeSpec::Modern(p) = scene.physics.scheme else { return scene };
     // "+ac0": the same scheme without artificial conductivity
     let (name, p) = match scheme.strip_suffix("+ac0") {
@@ -27,10 +39,21 @@ fn with_scheme(mut scene: Scene, scheme: &str) -> Scene {
 
 fn run(scene: &Scene) -> Result<(Frame, Frame, f64, u64), Box<dyn std::error::Error>> {
     let started = std::time::Instant::now();
+    let cpu0 = blastwave::cputime::process_cpu_seconds();
     let mut sim = build(scene, &RunOptions::default())?;
     let first = sim.frame();
     blastwave::driver::run_to_end(sim.as_mut())?;
-    Ok((first, sim.frame(), started.elapsed().as_secs_f64(), sim.steps()))
+    let f = sim.frame();
+    let cpu = blastwave::cputime::process_cpu_seconds() - cpu0;
+    println!(
+        "  {} particles, {} steps, {} particle updates (global would be <= {}), CPU {cpu:.2} s, wall {:.2} s",
+        f.len(),
+        sim.steps(),
+        f.diagnostics.updates,
+        f.len() as u64 * sim.steps(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok((first, f, started.elapsed().as_secs_f64(), sim.steps()))
 }
 
 fn sod(scheme: &str) -> Result<(), Box<dyn std::error::Error>> {
@@ -77,7 +100,11 @@ fn sod(scheme: &str) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn sedov(scheme: &str) -> Result<(), Box<dyn std::error::Error>> {
-    let mut scene = with_scheme(preset("sedov-3d").ok_or("sedov-3d")?, scheme);
+    let mut scene = preset("sedov-3d").ok_or("sedov-3d")?;
+    if let Ok(n) = std::env::var("SEDOV_N") {
+        scene = scene.with_particles(n.parse()?)?;
+    }
+    let mut scene = with_scheme(scene, scheme);
     scene.t_end = 0.05;
     let exact = blastwave::reference::for_scene(&scene)?.ok_or("exact")?;
     let (first, f, wall, steps) = run(&scene)?;

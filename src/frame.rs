@@ -82,6 +82,13 @@ pub struct Diagnostics {
     pub neighbours_mean: f64,
     /// Radius about the centre of mass that encloses 99% of the mass.
     pub front_radius: f64,
+    /// Fraction of the particles that took a step to reach this state (1 under global
+    /// stepping and at step 0).
+    #[serde(skip)]
+    pub active_fraction: f64,
+    /// Particle updates so far: the sum over steps of the particles active in each.
+    #[serde(skip)]
+    pub updates: u64,
 }
 
 /// The values of one field, one a particle, in particle order.
@@ -110,6 +117,9 @@ pub struct Frame {
     pub columns: Vec<Column>,
     /// Diagnostics of the step.
     pub diagnostics: Diagnostics,
+    /// Individual stepping: entry k counts the particles whose step is dt_max / 2^k (k = 0:
+    /// dt_max), up to the shortest step in use; empty under global stepping.
+    pub timebins: Vec<u64>,
 }
 
 impl Frame {

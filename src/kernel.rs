@@ -25,18 +25,53 @@ pub trait Kernel: Copy + Send + Sync + Default + 'static {
     /// W(r, h) in units of 1 / length^d.
     #[inline]
     fn w(r: f64, h: f64, dim: usize) -> f64 {
-        Self::sigma(dim) / h.powi(dim as i32) * Self::f(r / h, dim)
+        Self::w_with(r, h, &Scale::new::<Self>(h, dim), dim)
     }
     /// dW/dr (so grad W = dW/dr r_vec / r), units 1 / length^(d+1).
     #[inline]
     fn dw_dr(r: f64, h: f64, dim: usize) -> f64 {
-        Self::sigma(dim) / h.powi(dim as i32 + 1) * Self::df(r / h, dim)
+        Self::dw_dr_with(r, h, &Scale::new::<Self>(h, dim), dim)
     }
     /// dW/dh at fixed r: -sigma / h^(d+1) (d f(q) + q f'(q)).
     #[inline]
     fn dw_dh(r: f64, h: f64, dim: usize) -> f64 {
+        Self::dw_dh_with(r, h, &Scale::new::<Self>(h, dim), dim)
+    }
+    /// W(r, h) with the normalisation of h computed once ([`Scale`]); the same bits as [`Kernel::w`].
+    #[inline]
+    fn w_with(r: f64, h: f64, s: &Scale, dim: usize) -> f64 {
+        s.w * Self::f(r / h, dim)
+    }
+    /// dW/dr with the normalisation of h computed once; the same bits as [`Kernel::dw_dr`].
+    #[inline]
+    fn dw_dr_with(r: f64, h: f64, s: &Scale, dim: usize) -> f64 {
+        s.dw * Self::df(r / h, dim)
+    }
+    /// dW/dh with the normalisation of h computed once; the same bits as [`Kernel::dw_dh`].
+    #[inline]
+    fn dw_dh_with(r: f64, h: f64, s: &Scale, dim: usize) -> f64 {
         let q = r / h;
-        -Self::sigma(dim) / h.powi(dim as i32 + 1) * (dim as f64 * Self::f(q, dim) + q * Self::df(q, dim))
+        -s.dw * (dim as f64 * Self::f(q, dim) + q * Self::df(q, dim))
+    }
+}
+
+/// The normalisations of a kernel at one smoothing length, sigma_d / h^d and sigma_d / h^(d+1),
+/// computed once per particle instead of once per pair (the `h.powi` they need is a call to the
+/// compiler's runtime; the products are the same bits either way).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Scale {
+    /// sigma_d / h^d (1 / length^d).
+    pub w: f64,
+    /// sigma_d / h^(d+1) (1 / length^(d+1)).
+    pub dw: f64,
+}
+
+impl Scale {
+    /// The normalisations of kernel `K` at `h` in `dim` dimensions.
+    #[inline]
+    pub fn new<K: Kernel>(h: f64, dim: usize) -> Scale {
+        let sigma = K::sigma(dim);
+        Scale { w: sigma / h.powi(dim as i32), dw: sigma / h.powi(dim as i32 + 1) }
     }
 }
 

@@ -48,6 +48,12 @@ impl<V: Vector> Particle<V> {
 /// The permutation that sorts `pos` into Morton (Z-order) order over their bounding box: new
 /// index k holds old index `perm[k]`. Ties are broken by index, so the order is deterministic.
 pub fn morton_order<V: Vector>(pos: impl Iterator<Item = V> + Clone) -> Vec<usize> {
+    morton_sort(pos).0
+}
+
+/// [`morton_order`] and the sorted Morton keys (`63 / d` bits a dimension, interleaved from the
+/// most significant bit), from which the octree leaves of the sorted particles follow.
+pub fn morton_sort<V: Vector>(pos: impl Iterator<Item = V> + Clone) -> (Vec<usize>, Vec<u64>) {
     let d = V::DIM;
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -57,7 +63,7 @@ pub fn morton_order<V: Vector>(pos: impl Iterator<Item = V> + Clone) -> Vec<usiz
             hi[k] = hi[k].max(p.get(k));
         }
     }
-    let bits = 63 / d as u32;
+    let bits = morton_bits(d);
     let scale = ((1u64 << bits) - 1) as f64;
     let mut keys: Vec<(u64, u32)> = pos
         .enumerate()
@@ -77,7 +83,12 @@ pub fn morton_order<V: Vector>(pos: impl Iterator<Item = V> + Clone) -> Vec<usiz
         })
         .collect();
     keys.sort_unstable();
-    keys.iter().map(|k| k.1 as usize).collect()
+    (keys.iter().map(|k| k.1 as usize).collect(), keys.iter().map(|k| k.0).collect())
+}
+
+/// Bits of a Morton key a dimension, in `d` dimensions.
+pub fn morton_bits(dim: usize) -> u32 {
+    63 / dim as u32
 }
 
 /// Reorders `v` so that new index k holds old index `perm[k]` (a no-op for an empty `v`).

@@ -8,7 +8,7 @@
 
 use rayon::prelude::*;
 
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, Scale};
 use crate::neighbours::{self, NeighbourList, NeighbourMethod, Point};
 use crate::physics::DensitySum;
 use crate::space::Vector;
@@ -36,6 +36,7 @@ pub fn density_sum<V: Vector, K: Kernel>(i: usize, h: f64, pos: &[V], mass: &[f6
     let d = V::DIM;
     let pi = pos[i];
     let support2 = (K::SUPPORT * h) * (K::SUPPORT * h);
+    let scale = Scale::new::<K>(h, d);
     let mut s = DensitySum::default();
     for &j in neighbours {
         let j = j as usize;
@@ -44,8 +45,8 @@ pub fn density_sum<V: Vector, K: Kernel>(i: usize, h: f64, pos: &[V], mass: &[f6
             continue;
         }
         let r = r2.sqrt();
-        s.rho += mass[j] * K::w(r, h, d);
-        s.drho_dh += mass[j] * K::dw_dh(r, h, d);
+        s.rho += mass[j] * K::w_with(r, h, &scale, d);
+        s.drho_dh += mass[j] * K::dw_dh_with(r, h, &scale, d);
         s.count += 1;
     }
     s
@@ -161,14 +162,80 @@ pub fn solve_h<V: Vector, K: Kernel>(
 }
 
 /// Search radius of the first pass, in units of SUPPORT * h (h may grow by this much a step).
-const MARGIN: f64 = 1.25;
+pub const MARGIN: f64 = 1.25;
 /// Each retry widens the search by this factor.
-const WIDEN: f64 = 1.6;
+pub const WIDEN: f64 = 1.6;
 /// Retries before a particle keeps its last h (widening up to 1.6^8 = 43x). A particle alone in
 /// vacuum has no consistent h at all: its h grows each evaluation until neighbours come inside.
-const MAX_ROUNDS: usize = 8;
+pub const MAX_ROUNDS: usize = 8;
 
-/// Solves h_i for every particle and returns the exact gather lists (r < SUPPORT h_i).
+/// Keeps the indices of `candidates` within `radius` of particle i, in order, into `out`
+/// (cleared): the exact gather test |r_j - r_i|^2 < radius^2 every search shares.
+#[inline]
+pub fn within<V: Vector>(i: usize, radius: f64, pos: &[V], candidates: &[u32], out: &mut Vec<u32>) {
+    let p = pos[i];
+    let r2 = radius * radius;
+    out.clear();
+    out.extend(candidates.iter().copied().filter(|&j| (pos[j as usize] - p).norm2() < r2));
+}
+
+/// The Newton–Raphson h of particle i, exactly as [`solve_all`] finds it, for one particle.
+/// `near` holds (sorted) the particles within SUPPORT * MARGIN * `h_start` of it; `wider(r, out)`
+/// fills `out` (sorted) with those within `r`. Returns the final h and leaves in `list` the
+/// exact gather list at it (r < SUPPORT h). `h_start` must be positive and finite.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_one<V: Vector, K: Kernel>(
+    i: usize,
+    h_start: f64,
+    hfact: f64,
+    tolerance: f64,
+    pos: &[V],
+    mass: &[f64],
+    near: &[u32],
+    mut wider: impl FnMut(f64, &mut Vec<u32>),
+    list: &mut Vec<u32>,
+) -> f64 {
+    let limit = MARGIN * h_start;
+    let (mut h, outcome) = solve_h::<V, K>(i, h_start, limit, hfact, tolerance, pos, mass, near);
+    // the retries: (h to start from, new limit), as solve_all's rounds
+    let mut next = match outcome {
+        HOutcome::Converged => None,
+        HOutcome::NeedsLarger => {
+            h = h_start;
+            Some((limit, limit * WIDEN))
+        }
+        HOutcome::NeedsSmaller => {
+            h = h_start;
+            Some((0.5 * h_start, limit))
+        }
+    };
+    let mut alone = false;
+    for _ in 0..MAX_ROUNDS {
+        let Some((start, l)) = next else { break };
+        wider(K::SUPPORT * l, list);
+        alone = list.len() <= 1;
+        let (hn, outcome) = solve_h::<V, K>(i, start, l, hfact, tolerance, pos, mass, list);
+        h = hn;
+        next = match outcome {
+            HOutcome::Converged => None,
+            HOutcome::NeedsLarger => Some((l, l * WIDEN)),
+            HOutcome::NeedsSmaller => Some((0.5 * hn, l)),
+        };
+    }
+    // still unsolved after the widest search and alone: keep the h it came with (see solve_all)
+    if next.is_some() && alone {
+        h = h_start;
+    }
+    if h > limit {
+        wider(K::SUPPORT * h, list);
+    } else {
+        within(i, K::SUPPORT * h, pos, near, list);
+    }
+    h
+}
+
+/// Solves h_i for every particle and returns the exact gather lists (r < SUPPORT h_i): the
+/// reference for the group loops, which solve each particle with [`solve_one`].
 pub fn solve_all<V: Point, K: Kernel>(
     method: NeighbourMethod,
     pos: &[V],

@@ -1,15 +1,22 @@
 //! Neighbour search: which particles lie inside a particle's kernel support.
 //!
-//! Three interchangeable searches produce the same, index-sorted lists, so that the physics is
-//! bitwise identical whichever is used: the kiddo kd-tree (default), the cell list of the original
-//! study ("compartmentalised"), and brute force (the reference). Lists are stored in compressed
-//! sparse rows. The gather list of particle i holds every j with |r_i - r_j| < radius_i (i itself
-//! included); [`NeighbourList::symmetrised`] adds the scatter side (every j whose radius_j reaches
-//! i), giving exactly the force pairs r_ij < max(radius_i, radius_j) without a global h_max query.
+//! The solver's loops use [`search::Search`]: one query per group of Morton-adjacent particles
+//! ([`groups`]) returns a superset that the loops test exactly, with the scatter side found
+//! through support classes. Three interchangeable indexes serve it: the kiddo kd-tree (default),
+//! a cell list (the original study's "compartmentalised" search), and none (brute force, the
+//! reference). Every candidate list is sorted by index and every test is exact, so the physics is
+//! bitwise identical whichever is used.
+//!
+//! Per-particle lists in compressed sparse rows ([`gather`], [`NeighbourList`]) remain for the
+//! initial smoothing-length iteration and as the reference the tests compare with: the gather
+//! list of particle i holds every j with |r_i - r_j| < radius_i (i itself included);
+//! [`NeighbourList::symmetrised`] adds the scatter side (every j whose radius_j reaches i).
 
 pub mod brute;
 pub mod cells;
+pub mod groups;
 pub mod kdtree;
+pub mod search;
 
 use rayon::prelude::*;
 

@@ -16,6 +16,7 @@ pub use scheme::{DensitySum, Scheme, Smoothing};
 pub use schemes::SchemeSpec;
 pub use viscosity::{Switch, Viscosity};
 
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Checked, check, positive};
@@ -69,6 +70,59 @@ pub struct Physics {
     pub energy_factor: f64,
     /// The hydro scheme and its parameters.
     pub scheme: SchemeSpec,
+    /// One global timestep or individual (block) timesteps.
+    #[serde(default, skip_serializing_if = "Stepping::is_global")]
+    pub stepping: Stepping,
+}
+
+/// How particles step in time (`[physics.stepping]`).
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Stepping {
+    /// Every particle takes the smallest timestep any particle allows.
+    #[default]
+    Global,
+    /// Hierarchical (block) timesteps, as in Phantom and SWIFT: each particle in a power-of-two
+    /// bin below `dt_max`, kick–drift–kick per bin, with the Saitoh & Makino (2009) limiter and
+    /// wake-up. Needs the kick–drift–kick integrator and a Newton–Raphson h.
+    Individual {
+        /// The longest timestep (time; default t_end / [`DEFAULT_DT_MAX_DIVISIONS`]); rounded
+        /// down so that t_end is a whole number of them.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        dt_max: Option<f64>,
+    },
+}
+
+/// The default dt_max of individual stepping is t_end divided by this.
+pub const DEFAULT_DT_MAX_DIVISIONS: f64 = 16.0;
+
+/// At most this many dt_max in t_end (the integer timeline has 64 bits).
+pub const MAX_DT_MAX_DIVISIONS: f64 = 1048576.0;
+
+impl Stepping {
+    /// Whether this is one global timestep.
+    pub fn is_global(&self) -> bool {
+        *self == Stepping::Global
+    }
+
+    /// Checks the parameters for a run of `t_end` (names relative to `[physics.stepping]`).
+    pub fn validate(&self, t_end: f64) -> Checked {
+        if let Stepping::Individual { dt_max: Some(dt) } = *self {
+            check(positive(dt), "dt_max", || format!("must be positive and finite (got {dt})"))?;
+            check(t_end / dt <= MAX_DT_MAX_DIVISIONS, "dt_max", || {
+                format!("must be at least t_end / {MAX_DT_MAX_DIVISIONS} = {:.3e} (got {dt})", t_end / MAX_DT_MAX_DIVISIONS)
+            })?;
+        }
+        Ok(())
+    }
+
+    /// dt_max for a run of `t_end`, and the whole number of them in t_end (individual stepping).
+    pub fn dt_max(&self, t_end: f64) -> Option<(f64, u64)> {
+        let Stepping::Individual { dt_max } = *self else { return None };
+        let want = dt_max.unwrap_or(t_end / DEFAULT_DT_MAX_DIVISIONS).min(t_end);
+        let count = (t_end / want * (1.0 - 1e-12)).ceil().max(1.0);
+        Some((t_end / count, count as u64))
+    }
 }
 
 fn default_cfl() -> f64 {
@@ -115,6 +169,12 @@ impl Physics {
         check(positive(ff), "force_factor", || format!("must be positive and finite (got {ff})"))?;
         let ef = self.energy_factor;
         check(positive(ef), "energy_factor", || format!("must be positive and finite (got {ef})"))?;
-        self.scheme.validate(&self.eos).map_err(|e| e.within("scheme"))
+        self.scheme.validate(&self.eos).map_err(|e| e.within("scheme"))?;
+        if !self.stepping.is_global() {
+            check(self.integrator == Integrator::Kdk, "stepping", || {
+                "individual stepping needs integrator = \"kdk\"".to_string()
+            })?;
+        }
+        Ok(())
     }
 }

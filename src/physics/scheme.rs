@@ -110,6 +110,11 @@ pub trait Scheme<V: Vector>: Send + Sync + 'static {
     /// End of the force pass of one particle: acceleration, du/dt, dh/dt, signal speed.
     fn end_force(&self, p: &mut Particle<V>, x: &mut Self::Extra, s: &Self::ForceSum);
 
+    /// A particle between its own steps (individual stepping) whose density, h and internal
+    /// energy the machinery has predicted: bring what derives from them (pressure, sound
+    /// speed) up to date, as its active neighbours will see it. The default keeps them.
+    fn predict(&self, _p: &mut Particle<V>, _x: &mut Self::Extra) {}
+
     /// End of a step of length `dt` (after the forces): time-dependent switches.
     fn end_step(&self, _p: &Particle<V>, _x: &mut Self::Extra, _dt: f64) {}
 

@@ -305,6 +305,7 @@ impl Scene {
         check((1..=3).contains(&self.dim), "dim", || format!("must be 1, 2 or 3 (got {})", self.dim))?;
         check(positive(self.t_end), "t_end", || format!("must be positive and finite (got {})", self.t_end))?;
         self.physics.validate().map_err(|e| e.within("physics"))?;
+        self.physics.stepping.validate(self.t_end).map_err(|e| e.within("physics.stepping"))?;
         let eos = &self.physics.eos;
         if let Some(b) = &self.blast {
             b.validate(self.dim, eos).map_err(|e| e.within("blast"))?;

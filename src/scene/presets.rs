@@ -4,7 +4,7 @@
 use super::{Blast, ExactSpec, Layout, RadialProfile, Region, Scene, Shape};
 use crate::kernel::KernelKind;
 use crate::physics::schemes::{modern, original};
-use crate::physics::{Eos, Integrator, Physics, SchemeSpec, Switch, Viscosity};
+use crate::physics::{Eos, Integrator, Physics, SchemeSpec, Stepping, Switch, Viscosity};
 
 /// Every preset: (name, one-line description).
 pub const PRESETS: &[(&str, &str)] = &[
@@ -45,6 +45,7 @@ fn seed_physics() -> Physics {
             relaxation: 0.05,
             reset_every: 0,
         }),
+        stepping: Stepping::Global,
     }
 }
 
@@ -70,6 +71,7 @@ pub fn modern_physics(gamma: f64, conductivity: f64) -> Physics {
             tolerance: 1e-4,
             conductivity,
         }),
+        stepping: Stepping::Global,
     }
 }
 

@@ -1,16 +1,22 @@
-//! The pair loops, generic over the scheme: for every particle in parallel (gather form: each
-//! particle sums its own neighbours, so there are no write conflicts and the sums do not depend
-//! on the thread count), the density pass over the gather lists (r < support h_i) and the force
-//! pass over the symmetrised lists (r < support max(h_i, h_j)). The loops call the scheme's pair
+//! The pair loops, generic over the scheme: in parallel over groups of Morton-adjacent particles
+//! (one candidate query a group, [`Search`]), each active particle sums its own neighbours
+//! (gather form: no write conflicts, and the sums, in index order, do not depend on the thread
+//! count or the search), the density pass over the particles inside its support (r < support
+//! h_i) and the force pass over every pair within either support (r < support max(h_i, h_j)). The loops call the scheme's pair
 //! functions and per-particle hooks and never name a physical term; [`Runner`] holds a scheme and
 //! its per-particle fields behind the object-safe [`Passes`], so that the rest of the solver is
 //! compiled once per dimension, and each scheme's loops once per (dimension, kernel, scheme).
 
+use std::ops::Range;
+
+use std::sync::atomic::{AtomicU8, Ordering};
+
 use rayon::prelude::*;
 
 use crate::frame::Column;
-use crate::kernel::Kernel;
-use crate::neighbours::{self, NeighbourList, NeighbourMethod, Point};
+use crate::kernel::{Kernel, Scale};
+use crate::neighbours::search::{Scratch, Search};
+use crate::neighbours::{NeighbourMethod, Point};
 use crate::particles::{Particle, permute};
 use crate::physics::scheme::{DensitySum, Scheme, SchemeVisitor, Smoothing, TimestepFactors};
 use crate::smoothing;
@@ -29,10 +35,17 @@ pub(crate) trait Passes<V: Point>: Send {
     fn kernel_w(&self, r: f64, h: f64) -> f64;
     /// The scheme's fields of new particles, and h iterated to consistency.
     fn initialise(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod);
-    /// Every derivative at the current positions: h (Newton–Raphson schemes), density, forces.
-    fn evaluate(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod);
+    /// Every derivative of the active particles of `work` at the current positions: h
+    /// (Newton–Raphson schemes), density, forces.
+    fn evaluate(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, work: &Work<'_>);
     /// The end of a step of `dt` (time-dependent switches).
     fn end_step(&mut self, parts: &[Particle<V>], dt: f64);
+    /// The end of each particle's own step of `dt[i]` (none where `dt[i]` is 0).
+    fn end_steps(&mut self, parts: &[Particle<V>], dt: &[f64]);
+    /// Brings the inactive particles' derived quantities up to their predicted state.
+    fn predict(&mut self, parts: &mut [Particle<V>], active: &[bool]);
+    /// The timestep each active particle allows (infinite for the inactive), into `out`.
+    fn timesteps(&self, parts: &[Particle<V>], active: &[bool], c: &TimestepFactors, out: &mut [f64]);
     /// The smallest timestep any particle allows, and that particle's index.
     fn timestep(&self, parts: &[Particle<V>], c: &TimestepFactors) -> (f64, usize);
     /// Reorders the scheme's fields as the particles were (new k = old `perm[k]`).
@@ -45,6 +58,7 @@ pub(crate) trait Passes<V: Point>: Send {
 pub(crate) struct Runner<V: Point, S: Scheme<V>> {
     scheme: S,
     extra: Vec<S::Extra>,
+    cache: Option<Cached<V>>,
     _dim: std::marker::PhantomData<V>,
 }
 
@@ -54,92 +68,312 @@ pub(crate) struct MakeRunner;
 impl<V: Point> SchemeVisitor<V> for MakeRunner {
     type Out = Box<dyn Passes<V>>;
     fn visit<S: Scheme<V>>(self, scheme: S) -> Box<dyn Passes<V>> {
-        Box::new(Runner { scheme, extra: Vec::new(), _dim: std::marker::PhantomData })
+        Box::new(Runner { scheme, extra: Vec::new(), cache: None, _dim: std::marker::PhantomData })
+    }
+}
+
+/// The particles a pass works on: the groups (contiguous index ranges, spatially compact) and
+/// which particles are active.
+pub(crate) struct Work<'a> {
+    /// The groups, covering every index in order.
+    pub groups: &'a [Range<usize>],
+    /// Whether each particle is active (all are under global stepping).
+    pub active: Option<&'a [bool]>,
+    /// The timestep limiter of individual stepping, filled by the force pass.
+    pub limiter: Option<Limiter<'a>>,
+    /// Whether the neighbour index of an earlier pass may serve (individual stepping: the index
+    /// is rebuilt only when the particles have moved or worked enough since it was built).
+    pub reuse_search: bool,
+}
+
+/// What the force pass learns for the Saitoh & Makino (2009) limiter: each active particle's
+/// fastest neighbour, and the inactive particles that must wake.
+pub(crate) struct Limiter<'a> {
+    /// Each particle's current time bin (a larger bin is a longer step).
+    pub bins: &'a [u8],
+    /// Out: the smallest bin among each active particle's neighbours (itself included).
+    pub fastest: &'a [AtomicU8],
+    /// Out: for an inactive particle, the smallest bin of an active neighbour more than
+    /// [`LIMIT_BINS`] bins faster ([`u8::MAX`]: none).
+    pub wake: &'a [AtomicU8],
+}
+
+/// A particle's timestep may be at most 2^LIMIT_BINS = 4 times any neighbour's.
+pub(crate) const LIMIT_BINS: u8 = 2;
+
+impl Work<'_> {
+    fn is_active(&self, i: usize) -> bool {
+        self.active.is_none_or(|a| a[i])
+    }
+}
+
+/// A neighbour index kept between passes, with the positions it was built on.
+struct Cached<V: Point> {
+    search: Search<V>,
+    built: Vec<V>,
+    /// The smallest support at the build (length): the index is rebuilt once the particles have
+    /// drifted a fraction [`REBUILD_DRIFT`] of it.
+    support_min: f64,
+    /// Active particles served since the build.
+    served: usize,
+}
+
+/// Drift (as a fraction of the smallest support) after which a kept index is rebuilt: each
+/// query widens by the drift, so the candidates grow with it.
+const REBUILD_DRIFT: f64 = 0.25;
+
+/// Active particles served (as a multiple of all particles) after which a kept index is
+/// rebuilt even if little has moved, so that the build cost stays a small part of the work.
+const REBUILD_SERVED: usize = 2;
+
+/// Disjoint mutable slices of `v`, one a group.
+fn split<'a, T>(mut v: &'a mut [T], groups: &[Range<usize>]) -> Vec<&'a mut [T]> {
+    let mut out = Vec::with_capacity(groups.len());
+    for g in groups {
+        let (head, tail) = v.split_at_mut(g.len());
+        out.push(head);
+        v = tail;
+    }
+    out
+}
+
+/// The bounding sphere (centre, radius) of the active members of a group, and the largest of
+/// their `reach` values; `None` if none is active.
+fn sphere<V: Point>(
+    pos: &[V],
+    g: &Range<usize>,
+    work: &Work<'_>,
+    reach: impl Fn(usize) -> f64,
+) -> Option<(V, f64, f64)> {
+    let d = V::DIM;
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    let mut r_max = 0.0f64;
+    let mut any = false;
+    for i in g.clone() {
+        if !work.is_active(i) {
+            continue;
+        }
+        any = true;
+        for k in 0..d {
+            lo[k] = lo[k].min(pos[i].get(k));
+            hi[k] = hi[k].max(pos[i].get(k));
+        }
+        r_max = r_max.max(reach(i));
+    }
+    if !any {
+        return None;
+    }
+    let mut c = [0.0; 3];
+    let mut half2 = 0.0;
+    for k in 0..d {
+        c[k] = 0.5 * (lo[k] + hi[k]);
+        half2 += (0.5 * (hi[k] - lo[k])).powi(2);
+    }
+    // a hair wider than the half-diagonal: the centre is rounded
+    Some((V::from_slice(&c), half2.sqrt() * (1.0 + 1e-12), r_max))
+}
+
+/// Per-thread buffers of the loops.
+struct Buffers<V: Point> {
+    scratch: Scratch<V>,
+    candidates: Vec<u32>,
+    near: Vec<u32>,
+    list: Vec<u32>,
+    wide: Vec<u32>,
+}
+
+impl<V: Point> Buffers<V> {
+    fn new(search: &Search<V>) -> Self {
+        Buffers {
+            scratch: search.scratch(),
+            candidates: Vec::new(),
+            near: Vec::new(),
+            list: Vec::new(),
+            wide: Vec::new(),
+        }
     }
 }
 
 impl<V: Point, S: Scheme<V>> Runner<V, S> {
-    /// The density pass at fixed h over `gather` (each row a superset, sorted by index, of the
-    /// particles inside the support): the shared estimate, the scheme's sums, its hook.
-    fn density_pass(&mut self, parts: &mut [Particle<V>], pos: &[V], mass: &[f64], gather: &NeighbourList) {
+    /// The density pass of the active particles: h (Newton–Raphson schemes) and the density
+    /// sums over the particles inside their support, then the scheme's hook. Returns the search
+    /// built on the current positions, for the force pass.
+    fn density_pass(
+        &mut self,
+        parts: &mut [Particle<V>],
+        pos: &[V],
+        mass: &[f64],
+        reach: &[f64],
+        work: &Work<'_>,
+        search: &Search<V>,
+    ) {
         type K<V, S> = <S as Scheme<V>>::Kernel;
-        let d = V::DIM;
+        let support = K::<V, S>::SUPPORT;
+        let smoothing = self.scheme.smoothing();
+        let hfact = self.scheme.hfact();
         let scheme = &self.scheme;
         let nbr: Vec<S::DensityNbr> =
             parts.par_iter().zip(self.extra.par_iter()).map(|(p, x)| scheme.density_nbr(p, x)).collect();
-        let sums: Vec<(DensitySum, S::DensitySum)> = (0..parts.len())
+        let d = V::DIM;
+        split(parts, work.groups)
             .into_par_iter()
-            .map(|i| {
-                let h = parts[i].h;
-                let pi = pos[i];
-                let support2 = (K::<V, S>::SUPPORT * h) * (K::<V, S>::SUPPORT * h);
-                let mut base = DensitySum::default();
-                let mut own = S::DensitySum::default();
-                for &j in gather.of(i) {
-                    let j = j as usize;
-                    let r2 = (pi - pos[j]).norm2();
-                    if r2 >= support2 {
-                        continue;
+            .zip(split(&mut self.extra, work.groups))
+            .zip(work.groups.par_iter())
+            .for_each_init(
+                || Buffers::new(search),
+                |b, ((gp, gx), g)| {
+                    let Some((center, half, r_max)) = sphere(pos, g, work, |i| reach[i]) else { return };
+                    search.gather(&mut b.scratch, &center, half + r_max, &mut b.candidates);
+                    for (k, i) in g.clone().enumerate() {
+                        if !work.is_active(i) {
+                            continue;
+                        }
+                        let p = &mut gp[k];
+                        smoothing::within(i, reach[i], pos, &b.candidates, &mut b.near);
+                        if let Smoothing::NewtonRaphson { tolerance } = smoothing {
+                            let Buffers { scratch, list, wide, near, .. } = b;
+                            p.h = smoothing::solve_one::<V, K<V, S>>(
+                                i,
+                                p.h,
+                                hfact,
+                                tolerance,
+                                pos,
+                                mass,
+                                near,
+                                |r, out| {
+                                    search.gather(scratch, &pos[i], r, wide);
+                                    smoothing::within(i, r, pos, wide, out);
+                                },
+                                list,
+                            );
+                        } else {
+                            std::mem::swap(&mut b.list, &mut b.near);
+                        }
+                        let h = p.h;
+                        let pi = pos[i];
+                        let support2 = (support * h) * (support * h);
+                        let scale = Scale::new::<K<V, S>>(h, d);
+                        let mut base = DensitySum::default();
+                        let mut own = S::DensitySum::default();
+                        for &j in &b.list {
+                            let j = j as usize;
+                            let r2 = (pi - pos[j]).norm2();
+                            if r2 >= support2 {
+                                continue;
+                            }
+                            let r = r2.sqrt();
+                            let w = K::<V, S>::w_with(r, h, &scale, d);
+                            let dw_dh = K::<V, S>::dw_dh_with(r, h, &scale, d);
+                            base.rho += mass[j] * w;
+                            base.drho_dh += mass[j] * dw_dh;
+                            base.count += 1;
+                            scheme.density_pair(&mut own, &nbr[j], w, dw_dh);
+                        }
+                        scheme.end_density(p, &mut gx[k], &base, &own);
                     }
-                    let r = r2.sqrt();
-                    let w = K::<V, S>::w(r, h, d);
-                    let dw_dh = K::<V, S>::dw_dh(r, h, d);
-                    base.rho += mass[j] * w;
-                    base.drho_dh += mass[j] * dw_dh;
-                    base.count += 1;
-                    scheme.density_pair(&mut own, &nbr[j], w, dw_dh);
-                }
-                (base, own)
-            })
-            .collect();
-        parts
-            .par_iter_mut()
-            .zip(self.extra.par_iter_mut())
-            .zip(sums.par_iter())
-            .for_each(|((p, x), (base, own))| scheme.end_density(p, x, base, own));
+                },
+            );
     }
 
-    /// The force pass over `pairs` (each row a superset, sorted by index, of the particles within
-    /// either support): the scheme's pair function for every pair, then its hook.
-    fn force_pass(&mut self, parts: &mut [Particle<V>], pos: &[V], pairs: &NeighbourList) {
+    /// The radius each particle searches in the density pass (its support, with the margin of
+    /// the Newton–Raphson solve), after restarting any h the predictor drove non-positive.
+    fn reach(&self, parts: &mut [Particle<V>]) -> Vec<f64> {
+        let support = S::Kernel::SUPPORT;
+        let smoothing = self.scheme.smoothing();
+        let hfact = self.scheme.hfact();
+        if let Smoothing::NewtonRaphson { .. } = smoothing {
+            // The integrator's predictor h + dt dh/dt can go negative under strong compression:
+            // restart such a particle from the last density's hfact (m / rho)^(1/d) instead.
+            for p in parts.iter_mut() {
+                if !(p.h.is_finite() && p.h > 0.0) {
+                    let guess = smoothing::target(hfact, p.mass, p.rho, V::DIM);
+                    p.h = if guess.is_finite() && guess > 0.0 { guess } else { f64::MIN_POSITIVE.sqrt() };
+                }
+            }
+        }
+        let margin = if let Smoothing::NewtonRaphson { .. } = smoothing { smoothing::MARGIN } else { 1.0 };
+        parts.iter().map(|p| support * (margin * p.h)).collect()
+    }
+
+    /// The neighbour index for a pass over `pos`: the kept one if `work` allows and it is still
+    /// good enough (its drift bound updated), else a new one.
+    fn search(&mut self, method: NeighbourMethod, pos: &[V], reach: &[f64], work: &Work<'_>) -> Cached<V> {
+        let n = pos.len();
+        let active = work.active.map_or(n, |a| a.iter().filter(|&&x| x).count());
+        let kept = self.cache.take().filter(|_| work.reuse_search).and_then(|mut c| {
+            let d2 = pos.par_iter().zip(c.built.par_iter()).map(|(a, b)| (*a - *b).norm2()).reduce(|| 0.0, f64::max);
+            let drift = d2.sqrt();
+            c.search.set_drift(drift);
+            (drift <= REBUILD_DRIFT * c.support_min && c.served + active <= REBUILD_SERVED * n).then_some(c)
+        });
+        let mut c = kept.unwrap_or_else(|| {
+            let support_min = reach.iter().copied().fold(f64::INFINITY, f64::min);
+            Cached { search: Search::build(method, pos, reach), built: pos.to_vec(), support_min, served: 0 }
+        });
+        c.served += active;
+        c
+    }
+
+    /// The force pass of the active particles over every pair within either support: the
+    /// scheme's pair function, then its hook.
+    fn force_pass(&mut self, parts: &mut [Particle<V>], pos: &[V], work: &Work<'_>, search: &mut Search<V>) {
         type K<V, S> = <S as Scheme<V>>::Kernel;
         let scheme = &self.scheme;
         let nbr: Vec<S::ForceNbr> =
             parts.par_iter().zip(self.extra.par_iter()).map(|(p, x)| scheme.force_nbr(p, x)).collect();
-        let support2: Vec<f64> = parts
-            .iter()
-            .map(|p| {
-                let s = K::<V, S>::SUPPORT * p.h;
-                s * s
-            })
-            .collect();
-        let sums: Vec<S::ForceSum> = (0..parts.len())
+        let support: Vec<f64> = parts.iter().map(|p| K::<V, S>::SUPPORT * p.h).collect();
+        let support2: Vec<f64> = support.iter().map(|s| s * s).collect();
+        search.refresh_supports(&support);
+        let search = &*search;
+        let limiter = work.limiter.as_ref();
+        split(parts, work.groups)
             .into_par_iter()
-            .map(|i| {
-                let me = &nbr[i];
-                let mut s = scheme.begin_force(me);
-                let ri = pos[i];
-                for &j in pairs.of(i) {
-                    let j = j as usize;
-                    if j == i {
-                        continue;
+            .zip(split(&mut self.extra, work.groups))
+            .zip(work.groups.par_iter())
+            .for_each_init(
+                || Buffers::new(search),
+                |b, ((gp, gx), g)| {
+                    let Some((center, half, s_max)) = sphere(pos, g, work, |i| support[i]) else { return };
+                    search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
+                    for (k, i) in g.clone().enumerate() {
+                        if !work.is_active(i) {
+                            continue;
+                        }
+                        let me = &nbr[i];
+                        let mut s = scheme.begin_force(me);
+                        let ri = pos[i];
+                        let bin_i = limiter.map_or(0, |l| l.bins[i]);
+                        let mut fastest = bin_i;
+                        for &j in &b.candidates {
+                            let j = j as usize;
+                            if j == i {
+                                continue;
+                            }
+                            let dx = ri - pos[j];
+                            let r2 = dx.norm2();
+                            if !(r2 < support2[i] || r2 < support2[j]) {
+                                continue;
+                            }
+                            if let Some(l) = limiter {
+                                let bin_j = l.bins[j];
+                                fastest = fastest.min(bin_j);
+                                if bin_j > bin_i + LIMIT_BINS && !work.is_active(j) {
+                                    l.wake[j].fetch_min(bin_i, Ordering::Relaxed);
+                                }
+                            }
+                            // coincident particles exert no force (grad W(0) = 0)
+                            if r2 == 0.0 {
+                                continue;
+                            }
+                            scheme.force_pair(&mut s, me, &nbr[j], dx, r2);
+                        }
+                        if let Some(l) = limiter {
+                            l.fastest[i].store(fastest, Ordering::Relaxed);
+                        }
+                        scheme.end_force(&mut gp[k], &mut gx[k], &s);
                     }
-                    let dx = ri - pos[j];
-                    let r2 = dx.norm2();
-                    // coincident particles exert no force (grad W(0) = 0)
-                    if r2 == 0.0 || !(r2 < support2[i] || r2 < support2[j]) {
-                        continue;
-                    }
-                    scheme.force_pair(&mut s, me, &nbr[j], dx, r2);
-                }
-                s
-            })
-            .collect();
-        parts
-            .par_iter_mut()
-            .zip(self.extra.par_iter_mut())
-            .zip(sums.par_iter())
-            .for_each(|((p, x), s)| scheme.end_force(p, x, s));
+                },
+            );
     }
 }
 
@@ -173,35 +407,42 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         }
     }
 
-    fn evaluate(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod) {
+    fn evaluate(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, work: &Work<'_>) {
+        let reach = self.reach(parts);
         let pos: Vec<V> = parts.iter().map(|p| p.pos).collect();
         let mass: Vec<f64> = parts.iter().map(|p| p.mass).collect();
-        let gather = match self.scheme.smoothing() {
-            Smoothing::Evolve { .. } => {
-                let radius: Vec<f64> = parts.iter().map(|p| S::Kernel::SUPPORT * p.h).collect();
-                neighbours::gather(method, &pos, &radius)
+        let mut c = self.search(method, &pos, &reach, work);
+        self.density_pass(parts, &pos, &mass, &reach, work, &c.search);
+        self.force_pass(parts, &pos, work, &mut c.search);
+        // keep the index only where a later pass may use it
+        self.cache = work.reuse_search.then_some(c);
+    }
+
+    fn predict(&mut self, parts: &mut [Particle<V>], active: &[bool]) {
+        let scheme = &self.scheme;
+        parts.par_iter_mut().zip(self.extra.par_iter_mut()).zip(active.par_iter()).for_each(|((p, x), &a)| {
+            if !a {
+                scheme.predict(p, x);
             }
-            Smoothing::NewtonRaphson { tolerance } => {
-                let mut h: Vec<f64> = parts.iter().map(|p| p.h).collect();
-                let rho: Vec<f64> = parts.iter().map(|p| p.rho).collect();
-                let lists = smoothing::solve_all::<V, S::Kernel>(
-                    method,
-                    &pos,
-                    &mass,
-                    &mut h,
-                    self.scheme.hfact(),
-                    tolerance,
-                    &rho,
-                );
-                for (p, h) in parts.iter_mut().zip(h) {
-                    p.h = h;
-                }
-                lists
+        });
+    }
+
+    fn end_steps(&mut self, parts: &[Particle<V>], dt: &[f64]) {
+        let scheme = &self.scheme;
+        parts.par_iter().zip(self.extra.par_iter_mut()).zip(dt.par_iter()).for_each(|((p, x), &dt)| {
+            if dt > 0.0 {
+                scheme.end_step(p, x, dt);
             }
-        };
-        self.density_pass(parts, &pos, &mass, &gather);
-        let pairs = gather.symmetrised();
-        self.force_pass(parts, &pos, &pairs);
+        });
+    }
+
+    fn timesteps(&self, parts: &[Particle<V>], active: &[bool], c: &TimestepFactors, out: &mut [f64]) {
+        let scheme = &self.scheme;
+        out.par_iter_mut().zip(parts.par_iter().zip(self.extra.par_iter())).zip(active.par_iter()).for_each(
+            |((o, (p, x)), &a)| {
+                *o = if a { scheme.timestep(p, x, c) } else { f64::INFINITY };
+            },
+        );
     }
 
     fn end_step(&mut self, parts: &[Particle<V>], dt: f64) {
@@ -222,6 +463,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
 
     fn permute(&mut self, perm: &[usize]) {
         permute(&mut self.extra, perm);
+        self.cache = None;
     }
 
     fn columns(&self) -> Vec<Column> {

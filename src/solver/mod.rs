@@ -7,20 +7,24 @@
 //! Files: this one (the simulation and [`Sim`]), `loops.rs` (the pair loops over neighbour lists,
 //! generic over the scheme), [`integrate`] (leapfrog and kick–drift–kick).
 
+mod individual;
 pub mod integrate;
 mod loops;
+pub mod timebins;
 
 use crate::diagnostics;
 use crate::error::{Error, Result};
 use crate::frame::{self, Column, Diagnostics, Frame};
 use crate::kernel::{CubicSpline, KernelKind, WendlandC2, WendlandC4};
+use crate::neighbours::groups::{fixed_groups, leaf_groups};
 use crate::neighbours::{NeighbourMethod, Point};
-use crate::particles::{Particle, morton_order, permute};
+use crate::particles::{Particle, morton_bits, morton_sort, permute};
 use crate::physics::{Integrator, Smoothing, schemes};
 use crate::scene::{Scene, generate};
 use crate::smoothing;
 use crate::space::{DVec2, DVec3, V1};
-use loops::{MakeRunner, Passes};
+use loops::{MakeRunner, Passes, Work};
+use timebins::{Clock, Timeline};
 
 /// Options of a run that are not part of the scene.
 #[derive(Clone, Debug)]
@@ -38,6 +42,10 @@ impl Default for RunOptions {
         RunOptions { neighbours: NeighbourMethod::Kdtree, max_steps: None, sort_every: 10 }
     }
 }
+
+/// Largest number of particles in a group that searches its neighbours together (an octree leaf
+/// of the Morton-sorted particles).
+pub const GROUP_SIZE: usize = 16;
 
 /// dt below this fraction of t_end stops the run (the timestep has collapsed).
 pub const DT_FLOOR_FRACTION: f64 = 1e-12;
@@ -96,9 +104,20 @@ pub struct Simulation<V: Point> {
     /// Particle state; its derivatives always belong to its current positions.
     pub particles: Vec<Particle<V>>,
     passes: Box<dyn Passes<V>>,
+    /// The groups of the loops (octree leaves of the last Morton sort).
+    groups: Vec<std::ops::Range<usize>>,
     time: f64,
     step: u64,
     dt_last: f64,
+    /// Individual stepping: the timeline, each particle's clock, and the current tick.
+    timeline: Option<Timeline>,
+    clocks: Vec<Clock<V>>,
+    now: u64,
+    /// Particle updates so far (sum over steps of the active particles), and in the last step.
+    updates: u64,
+    active_last: usize,
+    /// Particle updates since the last Morton sort.
+    updates_since_sort: u64,
 }
 
 impl<V: Point> Simulation<V> {
@@ -118,32 +137,53 @@ impl<V: Point> Simulation<V> {
                 Particle::new(i as u32, V::from_slice(&init.pos[i]), V::from_slice(&init.vel[i]), init.mass[i], h, u)
             })
             .collect();
-        if opts.sort_every > 0 {
-            let perm = morton_order(particles.iter().map(|p| p.pos));
+        let groups = if opts.sort_every > 0 {
+            let (perm, keys) = morton_sort(particles.iter().map(|p| p.pos));
             permute(&mut particles, &perm);
-        }
+            leaf_groups(&keys, V::DIM, morton_bits(V::DIM), GROUP_SIZE)
+        } else {
+            fixed_groups(particles.len(), GROUP_SIZE)
+        };
         passes.initialise(&mut particles, opts.neighbours);
         let mut sim = Simulation {
             scene: scene.clone(),
             opts: opts.clone(),
             particles,
             passes,
+            groups,
             time: 0.0,
             step: 0,
             dt_last: 0.0,
+            timeline: None,
+            clocks: Vec::new(),
+            now: 0,
+            updates: 0,
+            active_last: 0,
+            updates_since_sort: 0,
         };
         if let Some(blast) = &scene.blast {
             sim.deposit_blast(blast.energy, &V::from_slice(&blast.center));
         }
-        sim.passes.evaluate(&mut sim.particles, opts.neighbours);
+        sim.refresh();
         sim.check()?;
+        sim.active_last = sim.particles.len();
+        if let Some((_, count)) = scene.physics.stepping.dt_max(scene.t_end) {
+            if !matches!(sim.passes.smoothing(), Smoothing::NewtonRaphson { .. }) {
+                return Err(Error::input(format!(
+                    "physics.stepping: individual stepping needs a scheme with Newton–Raphson h (modern or pressure-energy), not {}",
+                    sim.passes.name()
+                )));
+            }
+            sim.start_clocks(Timeline::new(scene.t_end, count))?;
+        }
         Ok(sim)
     }
 
     /// Recomputes every derivative (h, density, forces) after the particles were changed by hand
     /// (a test, a custom set-up).
     pub fn refresh(&mut self) {
-        self.passes.evaluate(&mut self.particles, self.opts.neighbours);
+        let work = Work { groups: &self.groups, active: None, limiter: None, reuse_search: false };
+        self.passes.evaluate(&mut self.particles, self.opts.neighbours, &work);
     }
 
     /// Adds `energy` as internal energy around `center`, weighted by W(|r - center|, h_c) with
@@ -214,6 +254,16 @@ impl<V: Point> Simulation<V> {
         Ok(())
     }
 
+    /// Re-sorts the particles (and everything kept per particle) in Morton order.
+    fn sort(&mut self) {
+        let (perm, keys) = morton_sort(self.particles.iter().map(|p| p.pos));
+        permute(&mut self.particles, &perm);
+        permute(&mut self.clocks, &perm);
+        self.passes.permute(&perm);
+        self.groups = leaf_groups(&keys, V::DIM, morton_bits(V::DIM), GROUP_SIZE);
+        self.updates_since_sort = 0;
+    }
+
     fn max_steps_reached(&self) -> bool {
         self.opts.max_steps.is_some_and(|m| self.step >= m)
     }
@@ -231,6 +281,9 @@ impl<V: Point> Sim for Simulation<V> {
     fn step(&mut self) -> Result<()> {
         if self.finished() {
             return Ok(());
+        }
+        if self.timeline.is_some() {
+            return self.step_individual();
         }
         let factors = self.scene.physics.timestep_factors();
         let energy = self.passes.has_energy();
@@ -256,21 +309,21 @@ impl<V: Point> Sim for Simulation<V> {
             });
         }
         let method = self.opts.neighbours;
-        let passes = &mut self.passes;
         match self.scene.physics.integrator {
             Integrator::Leapfrog => {
+                let (passes, work) = (&mut self.passes, Work { groups: &self.groups, active: None, limiter: None, reuse_search: false });
                 integrate::leapfrog_step(&mut self.particles, dt, energy, |p| {
-                    passes.evaluate(p, method);
+                    passes.evaluate(p, method, &work);
                     Ok(())
                 })?;
                 self.relax_h();
-                self.passes.evaluate(&mut self.particles, method);
+                self.refresh();
             }
             Integrator::Kdk => {
                 self.relax_h();
-                let passes = &mut self.passes;
+                let (passes, work) = (&mut self.passes, Work { groups: &self.groups, active: None, limiter: None, reuse_search: false });
                 integrate::kdk_step(&mut self.particles, dt, energy, |p| {
-                    passes.evaluate(p, method);
+                    passes.evaluate(p, method, &work);
                     Ok(())
                 })?;
             }
@@ -279,10 +332,9 @@ impl<V: Point> Sim for Simulation<V> {
         self.time = if dt == remaining { self.scene.t_end } else { self.time + dt };
         self.step += 1;
         self.dt_last = dt;
+        self.updates += self.particles.len() as u64;
         if self.opts.sort_every > 0 && self.step.is_multiple_of(self.opts.sort_every) {
-            let perm = morton_order(self.particles.iter().map(|p| p.pos));
-            permute(&mut self.particles, &perm);
-            self.passes.permute(&perm);
+            self.sort();
         }
         self.check()
     }
@@ -305,6 +357,8 @@ impl<V: Point> Sim for Simulation<V> {
         d.step = self.step;
         d.time = self.time;
         d.dt = self.dt_last;
+        d.active_fraction = self.active_last as f64 / self.particles.len().max(1) as f64;
+        d.updates = self.updates;
         d
     }
 
@@ -329,6 +383,7 @@ impl<V: Point> Sim for Simulation<V> {
             masses: p.iter().map(|q| q.mass).collect(),
             columns,
             diagnostics: self.diagnostics(),
+            timebins: self.timebins(),
         }
     }
 }

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Checked, Invalid, check};
 use crate::frame::{ALPHA, FieldDef};
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, Scale};
 use crate::particles::Particle;
 use crate::physics::eos::Eos;
 use crate::physics::scheme::{DensitySum, Scheme, SchemeVisitor, Smoothing};
@@ -152,6 +152,8 @@ pub struct Extra {
 pub struct ForceNbr<V> {
     vel: V,
     h: f64,
+    /// The kernel's normalisations at h.
+    scale: Scale,
     rho: f64,
     sound: f64,
     mass: f64,
@@ -227,6 +229,7 @@ impl<V: Vector, K: Kernel, const VISC: bool, const ENERGY: bool, const COND: boo
         ForceNbr {
             vel: p.vel,
             h: p.h,
+            scale: Scale::new::<K>(p.h, V::DIM),
             rho: p.rho,
             sound: p.sound,
             mass: p.mass,
@@ -247,8 +250,8 @@ impl<V: Vector, K: Kernel, const VISC: bool, const ENERGY: bool, const COND: boo
         let d = V::DIM;
         let r = r2.sqrt();
         let inv_r = 1.0 / r;
-        let dwi = K::dw_dr(r, i.h, d);
-        let dwj = K::dw_dr(r, j.h, d);
+        let dwi = K::dw_dr_with(r, i.h, &i.scale, d);
+        let dwj = K::dw_dr_with(r, j.h, &j.scale, d);
         let dw_bar = 0.5 * (dwi + dwj);
         let dv = i.vel - j.vel;
         let vdotr = dv.dot(dx);
@@ -298,6 +301,13 @@ impl<V: Vector, K: Kernel, const VISC: bool, const ENERGY: bool, const COND: boo
             let c = s.curl;
             x.curl_v = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt() / p.rho;
         }
+    }
+
+    #[inline]
+    fn predict(&self, p: &mut Particle<V>, _x: &mut Extra) {
+        let (pressure, sound) = self.c.eos.pressure_sound(p.rho, if ENERGY { p.u } else { 0.0 });
+        p.pressure = pressure;
+        p.sound = sound;
     }
 
     fn end_step(&self, p: &Particle<V>, x: &mut Extra, dt: f64) {

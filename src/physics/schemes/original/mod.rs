@@ -22,7 +22,7 @@ use std::marker::PhantomData;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Checked, Invalid, check};
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, Scale};
 use crate::particles::Particle;
 use crate::physics::eos::Eos;
 use crate::physics::scheme::{DensitySum, Scheme, SchemeVisitor, Smoothing};
@@ -137,6 +137,8 @@ pub struct Extra {
 pub struct ForceNbr<V> {
     vel: V,
     h: f64,
+    /// The kernel's normalisations at h.
+    scale: Scale,
     rho: f64,
     sound: f64,
     mass: f64,
@@ -199,6 +201,7 @@ impl<V: Vector, K: Kernel, const GRAD_H: bool, const VISC: bool, const ENERGY: b
         ForceNbr {
             vel: p.vel,
             h: p.h,
+            scale: Scale::new::<K>(p.h, V::DIM),
             rho: p.rho,
             sound: p.sound,
             mass: p.mass,
@@ -215,8 +218,8 @@ impl<V: Vector, K: Kernel, const GRAD_H: bool, const VISC: bool, const ENERGY: b
         let d = V::DIM;
         let r = r2.sqrt();
         let inv_r = 1.0 / r;
-        let dwi = K::dw_dr(r, i.h, d);
-        let dwj = K::dw_dr(r, j.h, d);
+        let dwi = K::dw_dr_with(r, i.h, &i.scale, d);
+        let dwj = K::dw_dr_with(r, j.h, &j.scale, d);
         let dw_bar = 0.5 * (dwi + dwj);
         let dv = i.vel - j.vel;
         let vdotr = dv.dot(dx);

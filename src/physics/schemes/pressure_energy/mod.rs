@@ -15,7 +15,7 @@
 use std::marker::PhantomData;
 
 use crate::frame::{ALPHA, FieldDef};
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, Scale};
 use crate::particles::Particle;
 use crate::physics::eos::Eos;
 use crate::physics::scheme::{DensitySum, Scheme, SchemeVisitor, Smoothing};
@@ -107,6 +107,8 @@ pub struct PressureSum {
 pub struct ForceNbr<V> {
     vel: V,
     h: f64,
+    /// The kernel's normalisations at h.
+    scale: Scale,
     rho: f64,
     sound: f64,
     mass: f64,
@@ -192,6 +194,7 @@ impl<V: Vector, K: Kernel, const VISC: bool, const COND: bool> Scheme<V> for Pre
         ForceNbr {
             vel: p.vel,
             h: p.h,
+            scale: Scale::new::<K>(p.h, V::DIM),
             rho: p.rho,
             sound: p.sound,
             mass: p.mass,
@@ -214,8 +217,8 @@ impl<V: Vector, K: Kernel, const VISC: bool, const COND: bool> Scheme<V> for Pre
         let g1 = self.c.gamma - 1.0;
         let r = r2.sqrt();
         let inv_r = 1.0 / r;
-        let dwi = K::dw_dr(r, i.h, d);
-        let dwj = K::dw_dr(r, j.h, d);
+        let dwi = K::dw_dr_with(r, i.h, &i.scale, d);
+        let dwj = K::dw_dr_with(r, j.h, &j.scale, d);
         let dw_bar = 0.5 * (dwi + dwj);
         let dv = i.vel - j.vel;
         let vdotr = dv.dot(dx);

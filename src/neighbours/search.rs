@@ -1,0 +1,360 @@
+//! The candidate search that serves groups of particles: every particle `j` that can be a
+//! neighbour of some member of a group, a superset that the loops then test exactly.
+//!
+//! Particles are split into support classes (support radius within a factor 2 of each other, the
+//! largest supports in the last class), each indexed by the chosen method (kiddo kd-tree, a cell
+//! list, or none for brute force). A group asks
+//! - for the gather side: every j within `radius` of a point (its members' bounding sphere plus
+//!   their largest support, with a margin for the smoothing-length solve);
+//! - for the force side (pairs within either support): every j of class k within the sphere plus
+//!   max(the group's largest support, class k's largest support). This finds the scatter side
+//!   (j whose own support reaches the group) without a global h_max query and without storing
+//!   neighbour lists, because each class knows its own largest support.
+//!
+//! The index is built on the positions of one moment and can serve later, drifted ones: every
+//! query widens by [`Search::drift`], a bound on how far any particle has moved since the build,
+//! so a stale index still returns a superset (the exact test uses the current positions).
+//! Candidates come back sorted by index, so sums over them do not depend on the method.
+
+use super::kdtree::KdPoint;
+use super::{NeighbourMethod, Point};
+
+/// Support classes: a particle's class is floor(log2(s / s_min)), capped here.
+pub const MAX_CLASSES: usize = 8;
+
+/// A cell list over one class: cells of about the class's support, members counting-sorted.
+#[derive(Clone, Debug)]
+struct Grid {
+    lo: [f64; 3],
+    cell: f64,
+    dims: [usize; 3],
+    /// Cell c holds `order[start[c]..start[c + 1]]` (indices into the class's members).
+    start: Vec<u32>,
+    order: Vec<u32>,
+}
+
+/// At most this many cells per member, so that a sparse class cannot make a huge grid.
+const MAX_CELLS_PER_MEMBER: usize = 4;
+
+impl Grid {
+    fn new<V: Point>(pos: &[V], cell: f64) -> Grid {
+        let d = V::DIM;
+        let mut lo = [0.0; 3];
+        let mut hi = [0.0; 3];
+        for k in 0..d {
+            lo[k] = pos.iter().map(|p| p.get(k)).fold(f64::INFINITY, f64::min);
+            hi[k] = pos.iter().map(|p| p.get(k)).fold(f64::NEG_INFINITY, f64::max);
+        }
+        let mut cell = cell.max(f64::MIN_POSITIVE);
+        let count = |cell: f64| -> f64 { (0..d).map(|k| ((hi[k] - lo[k]) / cell).floor() + 1.0).product() };
+        while count(cell) > (MAX_CELLS_PER_MEMBER * pos.len()).max(1) as f64 {
+            cell *= 1.5;
+        }
+        let mut dims = [1usize; 3];
+        for k in 0..d {
+            dims[k] = ((hi[k] - lo[k]) / cell).floor() as usize + 1;
+        }
+        let mut g = Grid { lo, cell, dims, start: Vec::new(), order: Vec::new() };
+        let ncells = dims[0] * dims[1] * dims[2];
+        let flat: Vec<usize> = pos.iter().map(|p| g.flat(g.coords(p))).collect();
+        let mut start = vec![0u32; ncells + 1];
+        for &f in &flat {
+            start[f + 1] += 1;
+        }
+        for c in 0..ncells {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0u32; pos.len()];
+        for (m, &f) in flat.iter().enumerate() {
+            order[fill[f] as usize] = m as u32;
+            fill[f] += 1;
+        }
+        g.start = start;
+        g.order = order;
+        g
+    }
+
+    fn coord(&self, x: f64, k: usize) -> usize {
+        (((x - self.lo[k]) / self.cell).floor().max(0.0) as usize).min(self.dims[k] - 1)
+    }
+
+    fn coords<V: Point>(&self, p: &V) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for (k, ck) in c.iter_mut().enumerate().take(V::DIM) {
+            *ck = self.coord(p.get(k), k);
+        }
+        c
+    }
+
+    fn flat(&self, c: [usize; 3]) -> usize {
+        c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2])
+    }
+
+    /// Calls `visit` with every member in a cell that overlaps the box center ± r.
+    fn visit<V: Point>(&self, center: &V, r: f64, mut visit: impl FnMut(usize)) {
+        let mut a = [0usize; 3];
+        let mut b = [0usize; 3];
+        for k in 0..V::DIM {
+            a[k] = self.coord(center.get(k) - r, k);
+            b[k] = self.coord(center.get(k) + r, k);
+        }
+        for cz in a[2]..=b[2] {
+            for cy in a[1]..=b[1] {
+                for cx in a[0]..=b[0] {
+                    let f = self.flat([cx, cy, cz]);
+                    for &m in &self.order[self.start[f] as usize..self.start[f + 1] as usize] {
+                        visit(m as usize);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// How one class is indexed.
+enum Index<V: Point> {
+    /// kiddo kd-tree over the members' positions (None for an empty class).
+    Tree(Option<<V as KdPoint>::Tree>),
+    /// A cell list.
+    Cells(Grid),
+    /// No index: every member is a candidate (brute force).
+    All,
+}
+
+/// One support class.
+struct Class<V: Point> {
+    /// Global indices of the members, ascending.
+    members: Vec<u32>,
+    /// The members' positions at the build.
+    pos: Vec<V>,
+    /// The largest current support radius of a member (length).
+    smax: f64,
+    index: Index<V>,
+}
+
+/// Per-thread query state (kiddo's query stacks), one a class.
+pub struct Scratch<V: Point> {
+    stacks: Vec<Option<<V as KdPoint>::Scratch>>,
+}
+
+/// The candidate search (see the module documentation).
+pub struct Search<V: Point> {
+    classes: Vec<Class<V>>,
+    class_of: Vec<u8>,
+    drift: f64,
+}
+
+impl<V: Point> Search<V> {
+    /// Indexes `pos` with `method`, the particles split into classes by their support radius
+    /// `support` (the same length as `pos`).
+    pub fn build(method: NeighbourMethod, pos: &[V], support: &[f64]) -> Self {
+        let n = pos.len();
+        let smin = support.iter().copied().filter(|s| *s > 0.0).fold(f64::INFINITY, f64::min);
+        let class_of: Vec<u8> = if method == NeighbourMethod::Brute || !smin.is_finite() {
+            vec![0; n]
+        } else {
+            support
+                .iter()
+                .map(|&s| {
+                    let k = (s / smin).log2().floor();
+                    if k.is_finite() && k > 0.0 { (k as usize).min(MAX_CLASSES - 1) as u8 } else { 0 }
+                })
+                .collect()
+        };
+        let count = class_of.iter().map(|&c| c as usize + 1).max().unwrap_or(0);
+        let mut members: Vec<Vec<u32>> = vec![Vec::new(); count];
+        for (i, &c) in class_of.iter().enumerate() {
+            members[c as usize].push(i as u32);
+        }
+        let classes = members
+            .into_iter()
+            .map(|members| {
+                let cpos: Vec<V> = members.iter().map(|&j| pos[j as usize]).collect();
+                let smax = members.iter().map(|&j| support[j as usize]).fold(0.0, f64::max);
+                let index = match method {
+                    NeighbourMethod::Kdtree => Index::Tree(V::build_tree(&cpos)),
+                    NeighbourMethod::Cells => Index::Cells(Grid::new(&cpos, smax)),
+                    NeighbourMethod::Brute => Index::All,
+                };
+                Class { members, pos: cpos, smax, index }
+            })
+            .collect();
+        Search { classes, class_of, drift: 0.0 }
+    }
+
+    /// Number of particles indexed.
+    pub fn len(&self) -> usize {
+        self.class_of.len()
+    }
+    /// Whether none is.
+    pub fn is_empty(&self) -> bool {
+        self.class_of.is_empty()
+    }
+    /// Number of support classes.
+    pub fn classes(&self) -> usize {
+        self.classes.len()
+    }
+    /// The bound on how far any particle has moved since the build (length).
+    pub fn drift(&self) -> f64 {
+        self.drift
+    }
+    /// Sets the drift bound to `d` (length).
+    pub fn set_drift(&mut self, d: f64) {
+        self.drift = d;
+    }
+    /// Adds `d` (length) to the drift bound.
+    pub fn add_drift(&mut self, d: f64) {
+        self.drift += d;
+    }
+
+    /// Updates each class's largest support from the current supports (membership is that of
+    /// the build).
+    pub fn refresh_supports(&mut self, support: &[f64]) {
+        for c in &mut self.classes {
+            c.smax = c.members.iter().map(|&j| support[j as usize]).fold(0.0, f64::max);
+        }
+    }
+
+    /// Fresh query state for one thread.
+    pub fn scratch(&self) -> Scratch<V> {
+        Scratch {
+            stacks: self
+                .classes
+                .iter()
+                .map(|c| match &c.index {
+                    Index::Tree(Some(t)) => Some(V::new_scratch(t)),
+                    _ => None,
+                })
+                .collect(),
+        }
+    }
+
+    /// Every particle of class `k` whose build position is within `r` (+ the drift bound) of
+    /// `center`, appended to `out` (unsorted).
+    fn class_within(&self, k: usize, scratch: &mut Scratch<V>, center: &V, r: f64, out: &mut Vec<u32>) {
+        let c = &self.classes[k];
+        let r = r + self.drift;
+        // the index's own distance may round differently from ours: query a hair wider
+        let r2 = r * r * (1.0 + 1e-9);
+        let push = |m: usize| {
+            if (c.pos[m] - *center).norm2() <= r2 {
+                out.push(c.members[m]);
+            }
+        };
+        match &c.index {
+            Index::Tree(Some(tree)) => {
+                if let Some(s) = scratch.stacks[k].as_mut() {
+                    V::visit_within(tree, s, center, r2, push);
+                }
+            }
+            Index::Tree(None) => {}
+            Index::Cells(grid) => grid.visit(center, r, push),
+            Index::All => out.extend_from_slice(&c.members),
+        }
+    }
+
+    /// Gather candidates: every particle within `r` of `center` (a superset: everything whose
+    /// build position is within `r` + the drift bound), sorted by index, into `out` (cleared).
+    pub fn gather(&self, scratch: &mut Scratch<V>, center: &V, r: f64, out: &mut Vec<u32>) {
+        out.clear();
+        for k in 0..self.classes.len() {
+            self.class_within(k, scratch, center, r, out);
+        }
+        out.sort_unstable();
+    }
+
+    /// Pair candidates of a group of bounding-sphere radius `half` about `center` whose largest
+    /// support is `s_group`: every particle j of class k within `half + max(s_group, smax_k)`,
+    /// which includes every pair within either support; sorted, into `out` (cleared).
+    pub fn pairs(&self, scratch: &mut Scratch<V>, center: &V, half: f64, s_group: f64, out: &mut Vec<u32>) {
+        out.clear();
+        for k in 0..self.classes.len() {
+            let r = half + s_group.max(self.classes[k].smax);
+            self.class_within(k, scratch, center, r, out);
+        }
+        out.sort_unstable();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::space::Vector;
+    use crate::space::{DVec2, DVec3};
+    use rand::{Rng, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    /// Points in a clustered core and a sparse halo, supports spanning a factor 100.
+    fn set<V: Point>(n: usize, seed: u64) -> (Vec<V>, Vec<f64>) {
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let pos = (0..n)
+            .map(|i| {
+                let scale = if i % 3 == 0 { 0.05 } else { 1.0 };
+                let c: Vec<f64> = (0..V::DIM).map(|_| rng.random_range(-1.0..1.0) * scale).collect();
+                V::from_slice(&c)
+            })
+            .collect();
+        let support = (0..n).map(|_| 0.01 * 100f64.powf(rng.random::<f64>())).collect();
+        (pos, support)
+    }
+
+    fn covers<V: Point>() {
+        let (pos, s) = set::<V>(600, 7);
+        for method in [NeighbourMethod::Kdtree, NeighbourMethod::Cells, NeighbourMethod::Brute] {
+            let search = Search::build(method, &pos, &s);
+            let mut scratch = search.scratch();
+            let mut out = Vec::new();
+            for i in (0..pos.len()).step_by(17) {
+                // a one-particle group: its pair candidates hold every j within either support
+                search.pairs(&mut scratch, &pos[i], 0.0, s[i], &mut out);
+                assert!(out.windows(2).all(|w| w[0] < w[1]), "sorted, no duplicates");
+                for j in 0..pos.len() {
+                    let d2 = (pos[i] - pos[j]).norm2();
+                    if d2 < s[i] * s[i] || d2 < s[j] * s[j] {
+                        assert!(out.binary_search(&(j as u32)).is_ok(), "{method:?}: pair ({i}, {j}) missed");
+                    }
+                }
+                search.gather(&mut scratch, &pos[i], s[i], &mut out);
+                for j in 0..pos.len() {
+                    if (pos[i] - pos[j]).norm2() < s[i] * s[i] {
+                        assert!(out.binary_search(&(j as u32)).is_ok(), "{method:?}: gather ({i}, {j}) missed");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn candidates_cover_every_pair_2d() {
+        covers::<DVec2>();
+    }
+
+    #[test]
+    fn candidates_cover_every_pair_3d() {
+        covers::<DVec3>();
+    }
+
+    #[test]
+    fn a_stale_index_widened_by_the_drift_still_covers() {
+        let (pos, s) = set::<DVec3>(400, 3);
+        let mut search = Search::build(NeighbourMethod::Kdtree, &pos, &s);
+        // every particle moves by up to 0.02
+        let moved: Vec<DVec3> = pos
+            .iter()
+            .enumerate()
+            .map(|(i, p)| *p + DVec3::splat(0.02 * ((i % 5) as f64 / 4.0 - 0.5) / 3f64.sqrt() * 2.0))
+            .collect();
+        search.add_drift(0.02);
+        let mut scratch = search.scratch();
+        let mut out = Vec::new();
+        for i in (0..moved.len()).step_by(11) {
+            search.gather(&mut scratch, &moved[i], s[i], &mut out);
+            for j in 0..moved.len() {
+                if (moved[i] - moved[j]).norm2() < s[i] * s[i] {
+                    assert!(out.binary_search(&(j as u32)).is_ok(), "drifted pair ({i}, {j}) missed");
+                }
+            }
+        }
+    }
+}
