@@ -1,19 +1,20 @@
 //! Command-line parsing and the run loop shared by `run` and `compare`.
 
-use std::fs::File;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
-use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget};
 
 use blastwave::driver::{self, Observer};
 use blastwave::error::Error;
 use blastwave::frame::Frame;
+use blastwave::interrupt;
 use blastwave::neighbours::NeighbourMethod;
+use blastwave::outputs::{self, Output as OutputFile};
+use blastwave::progress::{self, Progress};
 use blastwave::scene::{Scene, presets};
 use blastwave::snapshot;
 use blastwave::solver::{RunOptions, Sim, build};
@@ -32,8 +33,18 @@ const DEFAULT_MAP_SIZE: usize = 256;
 #[cfg(feature = "rerun")]
 use blastwave::record::{self, ColorBy, RecordOptions, Recorder, Sink};
 
-/// Set by the Ctrl-C handler; the run loops stop at the end of the current step.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// Set (to a step number) only by the tests: the run panics in a worker thread at that step, to
+/// show that a panic becomes a one-line error with exit 1 and leaves the recording readable.
+const TEST_PANIC_ENV: &str = "BLASTWAVE_TEST_PANIC_AT_STEP";
+
+/// `--threads` may ask for this many workers per core at most (but always [`MIN_THREAD_CAP`]):
+/// more workers than cores only add scheduling overhead, and thousands of them turn a run of
+/// seconds into minutes (measured on 2 cores: 5 steps of 300 particles take 0.1 s with 2
+/// threads, 0.75 s with 256, 20 s with 1024).
+const THREADS_PER_CORE_CAP: usize = 4;
+
+/// The least upper bound of `--threads`, whatever the core count.
+const MIN_THREAD_CAP: usize = 64;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -163,8 +174,17 @@ struct Common {
     quiet: bool,
 }
 
-/// Parses the command line, runs it, and returns the process exit code.
+/// Parses the command line, runs it, and returns the process exit code. A panic anywhere
+/// becomes one error line and exit 1 (never Rust's 101 and its multi-line report).
 pub fn main() -> i32 {
+    install_panic_hook();
+    std::panic::catch_unwind(run_command).unwrap_or_else(|payload| {
+        eprintln!("error: internal error: {}", panic_message(payload.as_ref()));
+        1
+    })
+}
+
+fn run_command() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -173,7 +193,13 @@ pub fn main() -> i32 {
             return code;
         }
     };
-    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+    // Only the commands that stop at a step boundary catch the signals; the others keep the
+    // default action, which ends them at once.
+    if matches!(cli.command, None | Some(Command::Run { .. } | Command::Compare { .. }))
+        && let Err(e) = interrupt::install()
+    {
+        eprintln!("warning: cannot catch Ctrl-C, SIGTERM and SIGHUP: {e}");
+    }
     let result = match cli.command {
         None => run_scenes(&[presets::DEFAULT_PRESET.to_string()], &default_common(), false),
         Some(Command::Run { scene, common }) => run_scenes(&[scene], &common, false),
@@ -205,10 +231,57 @@ pub fn main() -> i32 {
         Ok(()) => 0,
         Err(e) => {
             let code = e.downcast_ref::<Error>().map(Error::exit_code).unwrap_or(1);
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", one_line(&e));
             code
         }
     }
+}
+
+/// The error and its causes on one line, each said once: a cause already contained in what was
+/// printed is skipped, and one that repeats its context (`scene 'x'` around `scene 'x': ...`)
+/// replaces it.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for cause in e.chain() {
+        let s = cause.to_string().lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join("; ");
+        if parts.iter().any(|p| p.contains(&s)) {
+            continue;
+        }
+        match parts.last_mut() {
+            Some(last) if s.starts_with(last.as_str()) => *last = s,
+            _ => parts.push(s),
+        }
+    }
+    parts.join(": ")
+}
+
+/// What the last panic said and where (set by the hook, read when the panic is caught).
+static LAST_PANIC: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
+/// A panic is reported once, as one line, where it is caught ([`main`], or the scene's thread);
+/// with `RUST_BACKTRACE` set the default report is printed as well.
+fn install_panic_hook() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let what = info.payload_as_str().unwrap_or("a panic");
+        let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
+        *LAST_PANIC.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(format!("{what}{at}"));
+        if std::env::var_os("RUST_BACKTRACE").is_some_and(|v| v != "0") {
+            default(info);
+        }
+    }));
+}
+
+/// The message of a panic: the recorded one with its location, else the payload's text.
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(m) = LAST_PANIC.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take() {
+        return m;
+    }
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic".to_owned())
 }
 
 /// The flags alone, to get their defaults from the same declarations the command line uses.
@@ -262,20 +335,6 @@ fn resolve_scene(name: &str, c: &Common) -> anyhow::Result<Scene> {
     Ok(scene)
 }
 
-/// Checks now that the snapshot can be written, so that an unwritable path is refused before
-/// the run; nothing is created or truncated (the snapshot is written at the end, atomically).
-fn check_snapshot_path(path: &Path) -> anyhow::Result<PathBuf> {
-    let bad = |why: String| Error::input(format!("--snapshot {}: {why}", path.display()));
-    if path.is_dir() {
-        return Err(bad("is a directory".into()).into());
-    }
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let probe = dir.join(format!(".blastwave-probe-{}", std::process::id()));
-    File::create(&probe).map_err(|e| bad(format!("cannot write: {e}")))?;
-    let _ = std::fs::remove_file(&probe);
-    Ok(path.to_path_buf())
-}
-
 /// The snapshot path of scene `k` of `n` (in a comparison, the scene name is inserted).
 fn snapshot_path(base: &Path, scene: &str, n: usize) -> PathBuf {
     if n == 1 {
@@ -286,17 +345,38 @@ fn snapshot_path(base: &Path, scene: &str, n: usize) -> PathBuf {
     base.with_file_name(format!("{stem}-{scene}{ext}"))
 }
 
-fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()> {
+/// Refuses bad values of the flags of `run` and `compare` (exit 2) before anything is read.
+fn check_flags(c: &Common) -> anyhow::Result<()> {
     if c.log_every == 0 {
         return Err(Error::input("--log-every must be at least 1").into());
     }
-    if c.threads == Some(0) {
-        return Err(Error::input("--threads must be at least 1").into());
+    if let Some(t) = c.threads {
+        let cores = std::thread::available_parallelism().map_or(1, usize::from);
+        let cap = (THREADS_PER_CORE_CAP * cores).max(MIN_THREAD_CAP);
+        if !(1..=cap).contains(&t) {
+            return Err(Error::input(format!(
+                "--threads must be 1 to {cap} (got {t}): at most {THREADS_PER_CORE_CAP} per core of the {cores} here, or {MIN_THREAD_CAP}; more workers than cores only add overhead"
+            ))
+            .into());
+        }
+    }
+    if c.max_points == 0 {
+        return Err(Error::input("--max-points must be at least 1 (0 would draw no particles at all)").into());
     }
     let max_pixels = blastwave::analysis::map::MAX_PIXELS;
     if !(1..=max_pixels).contains(&c.map_size) {
         return Err(Error::input(format!("--map-size must be 1 to {max_pixels} pixels (got {})", c.map_size)).into());
     }
+    check_recording_flags(c)
+}
+
+/// The scene files among `names` (the presets are not files): what no output may overwrite.
+fn scene_files(names: &[String]) -> Vec<PathBuf> {
+    names.iter().filter(|n| presets::preset(n).is_none()).map(PathBuf::from).filter(|p| p.exists()).collect()
+}
+
+fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()> {
+    check_flags(c)?;
     let mut scenes = Vec::new();
     for name in names {
         let mut s = resolve_scene(name, c)?;
@@ -309,20 +389,29 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         }
         scenes.push(s);
     }
-    let snapshots: Vec<Option<PathBuf>> = scenes
-        .iter()
-        .map(|s| c.snapshot.as_ref().map(|b| check_snapshot_path(&snapshot_path(b, &s.name, scenes.len()))))
-        .map(Option::transpose)
-        .collect::<anyhow::Result<_>>()?;
+    let snapshots: Vec<Option<PathBuf>> =
+        scenes.iter().map(|s| c.snapshot.as_ref().map(|b| snapshot_path(b, &s.name, scenes.len()))).collect();
+    // Outputs never destroy inputs (DESIGN 5): every file this run writes is checked now, and
+    // nothing is created or truncated until the scenes are built.
+    let mut files = recording_files(c);
+    files.extend(snapshots.iter().flatten().map(|p| OutputFile::new("--snapshot", p)));
+    outputs::check(&scene_files(names), &files)?;
 
     let opts = RunOptions { neighbours: c.neighbours, max_steps: c.max_steps, ..Default::default() };
-    let output = Output::open(&scenes, c, compare)?;
-
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = c.threads {
         pool = pool.num_threads(t);
     }
     let pool = pool.build().context("cannot start the worker threads")?;
+
+    let started = Instant::now();
+    // Building generates the particles and settles h: a scene refused there (a blast with no gas
+    // around it, a layout that cannot be placed) leaves every output untouched.
+    let mut sims = Vec::with_capacity(scenes.len());
+    for scene in &scenes {
+        sims.push(pool.install(|| build(scene, &opts))?);
+    }
+    let output = Output::open(&scenes, c, compare)?;
 
     let show_progress = !c.quiet && std::io::stderr().is_terminal();
     let multi = MultiProgress::with_draw_target(if show_progress {
@@ -330,7 +419,7 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
     } else {
         ProgressDrawTarget::hidden()
     });
-    let started = Instant::now();
+    let panic_at: Option<u64> = std::env::var(TEST_PANIC_ENV).ok().and_then(|v| v.parse().ok());
     // Each scene runs on its own OS thread, which hands its work to the pool with `install` and
     // waits outside it: no pool worker ever blocks, so `--threads N` means N computing workers
     // (wrapping the scope itself in `install` parked one worker in `join`, computing with N - 1
@@ -338,23 +427,29 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
     let results: Vec<anyhow::Result<(SceneLogger, Summary)>> = std::thread::scope(|scope| {
         let handles: Vec<_> = scenes
             .iter()
+            .zip(sims)
             .zip(snapshots)
             .enumerate()
-            .map(|(k, (scene, snap))| {
-                let bar = multi.add(progress_bar(scene, show_progress));
+            .map(|(k, ((scene, sim), snap))| {
+                let bar = multi.add(progress::bar(&scene.name, show_progress));
                 let logger = output.scene_logger(k, scene, c, compare);
-                let opts = opts.clone();
                 let pool = &pool;
                 scope.spawn(move || {
                     let mut logger = logger?;
-                    let summary = pool.install(|| run_one(scene, &opts, &mut logger, snap, &bar))?;
+                    let run = || pool.install(|| run_one(scene, sim, c.max_steps, &mut logger, snap, &bar, panic_at));
+                    // a panic (a bug) ends this scene with one error line; the others go on and
+                    // the recording is closed as after any failure
+                    let summary = std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)).unwrap_or_else(|p| {
+                        bar.finish_and_clear();
+                        Err(anyhow::anyhow!("internal error in scene '{}': {}", scene.name, panic_message(p.as_ref())))
+                    })?;
                     Ok((logger, summary))
                 })
             })
             .collect();
         handles
             .into_iter()
-            .map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("a scene thread panicked"))))
+            .map(|h| h.join().unwrap_or_else(|p| Err(anyhow::anyhow!("internal error: {}", panic_message(p.as_ref())))))
             .collect()
     });
     let wall = started.elapsed().as_secs_f64();
@@ -395,19 +490,6 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         Some(e) => Err(e),
         None => Ok(()),
     }
-}
-
-fn progress_bar(scene: &Scene, shown: bool) -> ProgressBar {
-    if !shown {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(1000);
-    let style = ProgressStyle::with_template("{prefix:>18} [{bar:30}] {msg} ({elapsed}, eta {eta})")
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> ");
-    bar.set_style(style);
-    bar.set_prefix(scene.name.clone());
-    bar
 }
 
 /// What one scene's run ended with.
@@ -452,22 +534,26 @@ impl Summary {
 
 fn run_one(
     scene: &Scene,
-    opts: &RunOptions,
+    mut sim: Box<dyn Sim>,
+    max_steps: Option<u64>,
     logger: &mut SceneLogger,
     snapshot: Option<PathBuf>,
     bar: &ProgressBar,
+    panic_at: Option<u64>,
 ) -> anyhow::Result<Summary> {
     let exact = blastwave::reference::for_scene(scene)?;
-    let mut sim = build(scene, opts)?;
     let e0 = sim.diagnostics().total;
-    logger.say = Some((scene.name.clone(), bar.clone()));
-    let mut progress = Progress { bar, t_end: scene.t_end };
+    logger.say = Some(bar.clone());
+    let mut progress = Progress::new(bar, scene.t_end, max_steps);
+    let mut panic = PanicAt(panic_at);
     let result = {
-        let mut observers: [&mut dyn Observer; 2] = [logger, &mut progress];
-        driver::run(sim.as_mut(), &mut observers, &|| INTERRUPTED.load(Ordering::SeqCst))
+        let mut observers: [&mut dyn Observer; 3] = [logger, &mut progress, &mut panic];
+        driver::run_until(sim.as_mut(), &mut observers, &interrupt::received)
     };
     bar.finish_and_clear();
     let last = sim.frame();
+    // The state of the last completed step is written on success and on an interrupt (where a
+    // checkpoint writer hooks in too); after a numerical failure it is not physical.
     let snap_path = match snapshot {
         Some(path) if result.is_ok() || matches!(result, Err(Error::Interrupted { .. })) => {
             snapshot::write_file(&path, &scene.name, &last)
@@ -496,16 +582,20 @@ fn run_one(
     })
 }
 
-/// The progress bar as an observer of the run.
-struct Progress<'a> {
-    bar: &'a ProgressBar,
-    t_end: f64,
-}
+/// For the tests only (see [`TEST_PANIC_ENV`]): panics in a pool worker at the given step.
+struct PanicAt(Option<u64>);
 
-impl Observer for Progress<'_> {
+impl Observer for PanicAt {
     fn observe(&mut self, sim: &dyn Sim, _frame: Option<&Frame>) -> blastwave::Result<()> {
-        self.bar.set_position((sim.time() / self.t_end * 1000.0) as u64);
-        self.bar.set_message(format!("step {} t = {:.4}", sim.steps(), sim.time()));
+        if self.0 == Some(sim.steps()) {
+            use rayon::prelude::*;
+            let step = sim.steps();
+            (0..64u64).into_par_iter().for_each(|i| {
+                if i == 63 {
+                    panic!("{TEST_PANIC_ENV}: a worker panics at step {step} as asked");
+                }
+            });
+        }
         Ok(())
     }
 }
@@ -528,9 +618,9 @@ struct Output {
 struct SceneLogger {
     #[cfg_attr(not(feature = "rerun"), allow(dead_code))]
     every: u64,
-    /// Where messages for the user (decimation, fallbacks) go, once each: the scene name and
-    /// the bar to print above.
-    say: Option<(String, ProgressBar)>,
+    /// The bar to print messages for the user above (decimation, fallbacks; each names its
+    /// scene already).
+    say: Option<ProgressBar>,
     #[cfg(feature = "rerun")]
     rec: Option<record::SceneRecorder>,
 }
@@ -552,7 +642,7 @@ impl Observer for SceneLogger {
             logged.map_err(|e| Error::Io { context: "recording".into(), source: std::io::Error::other(e) })?;
             for n in rec.take_notices() {
                 match &self.say {
-                    Some((name, bar)) => bar.suspend(|| eprintln!("{name}: {n}")),
+                    Some(bar) => bar.suspend(|| eprintln!("{n}")),
                     None => eprintln!("{n}"),
                 }
             }
@@ -578,23 +668,64 @@ impl SceneLogger {
     }
 }
 
+/// The sink the flags ask for (the default one: a viewer if there is one, else a file).
+#[cfg(feature = "rerun")]
+fn choose_sink(c: &Common) -> Sink {
+    if c.spawn {
+        Sink::Spawn
+    } else if let Some(url) = &c.connect {
+        Sink::Connect(url.clone())
+    } else if let Some(p) = &c.save {
+        Sink::Save(p.clone())
+    } else if c.serve {
+        Sink::Serve
+    } else if c.headless {
+        Sink::Headless
+    } else {
+        Sink::default_for_environment()
+    }
+}
+
+/// Refuses recording flags that cannot work (exit 2) before anything is built: an unknown
+/// `--color-by`, a malformed `--connect` URL, `--serve` without the web viewer.
+#[cfg(feature = "rerun")]
+fn check_recording_flags(c: &Common) -> anyhow::Result<()> {
+    let _: ColorBy = c.color_by.parse().map_err(|e: String| Error::input(format!("--color-by: {e}")))?;
+    choose_sink(c).check().map_err(|e| Error::input(e.to_string()))?;
+    Ok(())
+}
+
+/// The recording file the sink may write, for the output checks: the `--save` file, the default
+/// `blastwave.rrd`, or the one a viewer that does not answer falls back to.
+#[cfg(feature = "rerun")]
+fn recording_files(c: &Common) -> Vec<OutputFile> {
+    match choose_sink(c) {
+        Sink::Save(p) if c.save.is_some() => vec![OutputFile::new("--save", p)],
+        Sink::Save(p) => vec![OutputFile::new("the default recording", p)],
+        Sink::Spawn | Sink::Connect(_) => vec![OutputFile::new("the fallback recording", record::DEFAULT_RRD)],
+        Sink::Serve | Sink::Headless => Vec::new(),
+    }
+}
+
+#[cfg(not(feature = "rerun"))]
+fn check_recording_flags(c: &Common) -> anyhow::Result<()> {
+    if c.spawn || c.connect.is_some() || c.save.is_some() || c.serve {
+        return Err(
+            Error::input("this blastwave was built without the `rerun` feature: only --headless is available").into()
+        );
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "rerun"))]
+fn recording_files(_c: &Common) -> Vec<OutputFile> {
+    Vec::new()
+}
+
 #[cfg(feature = "rerun")]
 impl Output {
     fn open(scenes: &[Scene], c: &Common, compare: bool) -> anyhow::Result<Output> {
-        let _: ColorBy = c.color_by.parse().map_err(|e: String| Error::input(format!("--color-by: {e}")))?;
-        let sink = if c.spawn {
-            Sink::Spawn
-        } else if let Some(url) = &c.connect {
-            Sink::Connect(url.clone())
-        } else if let Some(p) = &c.save {
-            Sink::Save(p.clone())
-        } else if c.serve {
-            Sink::Serve
-        } else if c.headless {
-            Sink::Headless
-        } else {
-            Sink::default_for_environment()
-        };
+        let sink = choose_sink(c);
         let specs: Vec<record::blueprint::SceneSpec> = scenes.iter().map(record::blueprint::SceneSpec::of).collect();
         let layout = if compare {
             record::blueprint::Layout::Compare(specs)
@@ -602,7 +733,7 @@ impl Output {
             record::blueprint::Layout::Single(specs.into_iter().next().context("no scene")?)
         };
         let blueprint = layout.blueprint();
-        let fallback = PathBuf::from("blastwave.rrd");
+        let fallback = PathBuf::from(record::DEFAULT_RRD);
         let (recorder, why) =
             Recorder::open_or_save(&sink, &blueprint, &fallback).map_err(|e| Error::input(e.to_string()))?;
         // a missing viewer is not an error (DESIGN 5): say so even with --quiet
@@ -648,9 +779,9 @@ impl Output {
         if let Some(d) = self.recorder.dropped() {
             eprintln!("warning: {d}");
         }
-        if self.serving && !INTERRUPTED.load(Ordering::SeqCst) {
+        if self.serving && interrupt::received().is_none() {
             eprintln!("the run is over; still serving the viewer: press Ctrl-C to stop");
-            while !INTERRUPTED.load(Ordering::SeqCst) {
+            while interrupt::received().is_none() {
                 std::thread::sleep(std::time::Duration::from_millis(200));
             }
         }
@@ -667,13 +798,7 @@ impl Output {
 
 #[cfg(not(feature = "rerun"))]
 impl Output {
-    fn open(_scenes: &[Scene], c: &Common, _compare: bool) -> anyhow::Result<Output> {
-        if c.spawn || c.connect.is_some() || c.save.is_some() || c.serve {
-            return Err(Error::input(
-                "this blastwave was built without the `rerun` feature: only --headless is available",
-            )
-            .into());
-        }
+    fn open(_scenes: &[Scene], _c: &Common, _compare: bool) -> anyhow::Result<Output> {
         Ok(Output {})
     }
     fn scene_logger(&self, _k: usize, _scene: &Scene, c: &Common, _compare: bool) -> anyhow::Result<SceneLogger> {
@@ -683,12 +808,11 @@ impl Output {
     fn report(self) {}
 }
 
+/// Writes the layouts under `out`; a place that cannot be written is bad input (exit 2, one line).
 #[cfg(feature = "rerun")]
 fn write_blueprints(out: &Path) -> anyhow::Result<()> {
-    record::blueprint::write_all(out, &record::blueprint::standard_layouts()).map_err(|e| Error::Io {
-        context: format!("writing blueprints to {}", out.display()),
-        source: std::io::Error::other(e.to_string()),
-    })?;
+    record::blueprint::write_all(out, &record::blueprint::standard_layouts())
+        .map_err(|e| Error::input(format!("blueprint --out: {e}")))?;
     eprintln!("blueprints written to {}", out.display());
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! The library's error type. Each kind maps to one exit code of the command line (DESIGN 7):
-//! bad input 2, a run gone numerically wrong 3, interrupted 130.
+//! bad input 2, a run gone numerically wrong 3, interrupted 130 (Ctrl-C), 143 (SIGTERM) or 129
+//! (SIGHUP).
 
 /// Errors from building or running a simulation.
 #[derive(Debug, thiserror::Error)]
@@ -21,13 +22,28 @@ pub enum Error {
         /// Its value.
         value: f64,
     },
-    /// Stopped by Ctrl-C (exit 130).
-    #[error("interrupted at step {step} (t = {time:.6e})")]
+    /// A diagnostic of the whole state (an energy, a momentum, the front radius) is not finite,
+    /// although every particle's own values are (e.g. a kinetic energy that overflows): exit 3.
+    #[error("numerical failure at step {step} (t = {time:.6e}): {quantity} = {value:e} (a diagnostic of the whole state)")]
+    Diagnostic {
+        /// Step at which the failure was detected.
+        step: u64,
+        /// Simulation time.
+        time: f64,
+        /// Which diagnostic went wrong.
+        quantity: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// Stopped by a signal (exit 130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP).
+    #[error("interrupted at step {step} (t = {time:.6e}) by {signal}")]
     Interrupted {
         /// Last completed step.
         step: u64,
         /// Simulation time.
         time: f64,
+        /// What stopped it.
+        signal: Signal,
     },
     /// An I/O failure while writing output.
     #[error("{context}: {source}")]
@@ -44,14 +60,55 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Input(_) => 2,
-            Error::Numerical { .. } => 3,
-            Error::Interrupted { .. } => 130,
+            Error::Numerical { .. } | Error::Diagnostic { .. } => 3,
+            Error::Interrupted { signal, .. } => signal.exit_code(),
             Error::Io { .. } => 1,
         }
     }
     /// Shorthand for an input error.
     pub fn input(msg: impl Into<String>) -> Self {
         Error::Input(msg.into())
+    }
+}
+
+/// The signals that stop a run cleanly (the recording closed, the snapshot written at the
+/// interrupted step); each has the shell's exit code for it, 128 + its number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Signal {
+    /// SIGINT (Ctrl-C), exit 130.
+    Interrupt,
+    /// SIGTERM (`kill`, `timeout`, batch schedulers at their time limit), exit 143.
+    Terminate,
+    /// SIGHUP (the terminal closed), exit 129.
+    Hangup,
+}
+
+impl Signal {
+    /// The POSIX signal number (SIGINT 2, SIGTERM 15, SIGHUP 1 on every Unix).
+    pub fn number(self) -> i32 {
+        match self {
+            Signal::Interrupt => 2,
+            Signal::Terminate => 15,
+            Signal::Hangup => 1,
+        }
+    }
+    /// The signal with POSIX number `n`, if it is one of these.
+    pub fn from_number(n: i32) -> Option<Signal> {
+        [Signal::Interrupt, Signal::Terminate, Signal::Hangup].into_iter().find(|s| s.number() == n)
+    }
+    /// The process exit code after it: 128 + the signal number (the shell's convention).
+    pub fn exit_code(self) -> i32 {
+        128 + self.number()
+    }
+}
+
+impl std::fmt::Display for Signal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Signal::Interrupt => "Ctrl-C (SIGINT)",
+            Signal::Terminate => "SIGTERM",
+            Signal::Hangup => "SIGHUP",
+        })
     }
 }
 

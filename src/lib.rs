@@ -23,10 +23,13 @@ pub mod driver;
 pub mod error;
 pub mod exact;
 pub mod frame;
+pub mod interrupt;
 pub mod kernel;
 pub mod neighbours;
+pub mod outputs;
 pub mod particles;
 pub mod physics;
+pub mod progress;
 #[cfg(feature = "rerun")]
 pub mod record;
 pub mod reference;

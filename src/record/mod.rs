@@ -73,6 +73,11 @@ const NETWORK_QUEUE_BYTES: u64 = 256 * 1024 * 1024;
 /// How long to wait for a TCP answer when checking that a viewer is there.
 const CONNECT_CHECK_TIMEOUT: Duration = Duration::from_secs(1);
 
+/// How long a viewer that answers on its port may take to accept the first messages (store info
+/// and blueprint). Something else on that port (another server, a proxy that accepts every
+/// connection) never does, and the recording falls back to a file instead of being lost.
+const VIEWER_PROBE_TIMEOUT: Duration = Duration::from_secs(3);
+
 /// How long a spawned viewer may take to open its port (it takes 1–2 s; one that cannot open a
 /// window exits at once, and this is then the time before falling back to a file).
 const VIEWER_START_TIMEOUT: Duration = Duration::from_secs(8);
@@ -104,6 +109,16 @@ impl Sink {
             Self::Spawn
         } else {
             Self::Save(PathBuf::from(DEFAULT_RRD))
+        }
+    }
+
+    /// Checks what can be checked without opening anything (so before a long build): a
+    /// `--connect` URL that is not a Rerun proxy URL, `--serve` without the web viewer.
+    pub fn check(&self) -> Result<(), RecordError> {
+        match self {
+            Self::Connect(Some(url)) => parse_proxy_url(url).map(drop),
+            Self::Serve if !cfg!(feature = "web_viewer") => Err(RecordError::ServeUnavailable),
+            _ => Ok(()),
         }
     }
 
@@ -291,6 +306,20 @@ impl Recorder {
         if stream.is_enabled() {
             blueprint.send(&stream, activation())?;
         }
+        if let Target::Viewer(url) = &target
+            && stream.is_enabled()
+        {
+            // A TCP answer is not yet a viewer: the first messages must be taken.
+            if let Err(err) = stream.flush_with_timeout(VIEWER_PROBE_TIMEOUT) {
+                return Err(RecordError::ViewerUnreachable {
+                    address: url.clone(),
+                    reason: format!(
+                        "something answers there but did not take the recording within {} s ({err})",
+                        VIEWER_PROBE_TIMEOUT.as_secs()
+                    ),
+                });
+            }
+        }
         Ok(Self {
             stream,
             target,
@@ -475,14 +504,18 @@ fn spawn_viewer() -> Result<u16, RecordError> {
     }
 }
 
+/// The proxy URI of `url`, or [`RecordError::BadUrl`].
+fn parse_proxy_url(url: &str) -> Result<rerun::external::re_uri::ProxyUri, RecordError> {
+    use rerun::external::re_uri::RedapUri;
+    match url.parse::<RedapUri>() {
+        Ok(RedapUri::Proxy(uri)) => Ok(uri),
+        _ => Err(RecordError::BadUrl { url: url.to_owned() }),
+    }
+}
+
 /// A recording stream to a viewer's gRPC proxy at `url`, behind the non-blocking queue.
 fn open_grpc(url: &str, dropped: &Arc<sink::DropCounter>) -> Result<RecordingStream, RecordError> {
-    use rerun::external::re_uri::RedapUri;
-
-    let bad_url = || RecordError::BadUrl { url: url.to_owned() };
-    let Ok(RedapUri::Proxy(uri)) = url.parse::<RedapUri>() else {
-        return Err(bad_url());
-    };
+    let uri = parse_proxy_url(url)?;
     // Without a listener the gRPC client would retry for ever and buffer; say so now instead,
     // so that the caller can fall back to a file.
     let host = uri.origin.host.to_string();

@@ -74,7 +74,30 @@ pub fn generate(scene: &Scene) -> Result<Initial> {
     if out.is_empty() {
         return Err(Error::input(format!("scene '{}': the regions produce no particles", scene.name)));
     }
+    if let Some(blast) = &scene.blast {
+        check_blast_reaches_gas(scene, blast, &out)?;
+    }
     Ok(out)
+}
+
+/// Refuses a blast whose centre has no particle within the kernel support: the energy is
+/// deposited with weights W(|r - centre|, h) of the nearest particle's h, which would all be 0,
+/// and the energy silently lost. h is the initial estimate hfact (m / rho)^(1/d).
+fn check_blast_reaches_gas(scene: &Scene, blast: &super::Blast, init: &Initial) -> Result<()> {
+    let dim = scene.dim;
+    let dist = |x: &[f64; 3]| x[..dim].iter().zip(&blast.center).map(|(a, c)| (a - c) * (a - c)).sum::<f64>().sqrt();
+    let nearest = (0..init.len()).min_by(|&a, &b| dist(&init.pos[a]).total_cmp(&dist(&init.pos[b])));
+    let Some(i) = nearest else { return Ok(()) };
+    let h = crate::smoothing::target(scene.hfact(), init.mass[i], init.density[i], dim);
+    let reach = super::kernel_support(scene.physics.kernel).0 * h;
+    let d = dist(&init.pos[i]);
+    if d < reach {
+        return Ok(());
+    }
+    Err(Error::input(format!(
+        "scene '{}': blast.center {:?} has no gas within the kernel support: the nearest particle is {d:.4e} away, the support 2h only {reach:.4e}; the blast energy would be lost",
+        scene.name, blast.center
+    )))
 }
 
 /// (position, mass, density) of the particles of one region.

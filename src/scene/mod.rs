@@ -305,6 +305,7 @@ impl Scene {
         check((1..=3).contains(&self.dim), "dim", || format!("must be 1, 2 or 3 (got {})", self.dim))?;
         check(positive(self.t_end), "t_end", || format!("must be positive and finite (got {})", self.t_end))?;
         self.physics.validate().map_err(|e| e.within("physics"))?;
+        check_neighbour_number(&self.physics, self.dim).map_err(|e| e.within("physics"))?;
         let eos = &self.physics.eos;
         if let Some(b) = &self.blast {
             b.validate(self.dim, eos).map_err(|e| e.within("blast"))?;
@@ -322,6 +323,57 @@ impl Scene {
             "layouts give no particles (spacing larger than the shapes?)".to_string()
         })
     }
+}
+
+/// Fewest neighbours a particle may have inside its kernel support: with fewer, the density sum
+/// is little more than the self term and h cannot settle (hfact = 1e-6 in 2D crawls at dt ~ 1e-12).
+/// 3 allows 1D down to hfact 0.75 (the default 1.2 gives 4.8).
+pub const MIN_NEIGHBOURS: f64 = 3.0;
+
+/// Most neighbours a particle may have: every pair loop costs this many interactions a particle,
+/// and beyond about a thousand the run gains nothing for its cost (the presets use 5 to 110).
+pub const MAX_NEIGHBOURS: f64 = 1000.0;
+
+/// Support radius of `kernel` in units of h, and its name.
+pub fn kernel_support(kernel: crate::kernel::KernelKind) -> (f64, &'static str) {
+    use crate::kernel::{CubicSpline, Kernel, KernelKind, WendlandC2, WendlandC4};
+    match kernel {
+        KernelKind::M4 => (CubicSpline::SUPPORT, CubicSpline::NAME),
+        KernelKind::WendlandC2 => (WendlandC2::SUPPORT, WendlandC2::NAME),
+        KernelKind::WendlandC4 => (WendlandC4::SUPPORT, WendlandC4::NAME),
+    }
+}
+
+/// The neighbour number of `physics` in `dim` dimensions: the particles of a uniform gas inside
+/// one kernel support, N = V_d (support hfact)^d (V_d the volume of the unit ball), since h =
+/// hfact (m / rho)^(1/d) and each particle occupies m / rho. M4 at hfact 1.2: 4.8 in 1D, 18.1 in
+/// 2D, 57.9 in 3D (Price 2012, section 2.4).
+pub fn neighbour_number(physics: &Physics, dim: usize) -> f64 {
+    unit_ball_volume(dim) * (kernel_support(physics.kernel).0 * physics.hfact()).powi(dim as i32)
+}
+
+/// Checks that hfact gives [`MIN_NEIGHBOURS`] to [`MAX_NEIGHBOURS`] neighbours for the kernel and
+/// the dimension; the message gives the neighbour number and the range of hfact allowed.
+fn check_neighbour_number(physics: &Physics, dim: usize) -> Checked {
+    let n = neighbour_number(physics, dim);
+    check((MIN_NEIGHBOURS..=MAX_NEIGHBOURS).contains(&n), "hfact", || {
+        let (support, kernel) = kernel_support(physics.kernel);
+        let hfact_for = |n: f64| (n / unit_ball_volume(dim)).powf(1.0 / dim as f64) / support;
+        format!(
+            "= {} gives {} neighbours for the {} kernel in {dim}D (N = {:.4} x ({support} hfact)^{dim}); it must give {MIN_NEIGHBOURS} to {MAX_NEIGHBOURS} (hfact {:.3} to {:.3})",
+            physics.hfact(),
+            readable(n),
+            kernel,
+            unit_ball_volume(dim),
+            hfact_for(MIN_NEIGHBOURS),
+            hfact_for(MAX_NEIGHBOURS),
+        )
+    })
+}
+
+/// `x` with one decimal where that is readable, else in scientific notation.
+fn readable(x: f64) -> String {
+    if (0.01..1e5).contains(&x.abs()) { format!("{x:.1}") } else { format!("{x:.2e}") }
 }
 
 /// Checks that `v` has `dim` finite components.
