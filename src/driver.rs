@@ -69,7 +69,11 @@ fn notify(sim: &dyn Sim, observers: &mut [&mut dyn Observer]) -> Result<()> {
 /// [`Error::Interrupted`] carrying it, the state left at the last completed step (whoever called
 /// writes its outputs from there: snapshot, checkpoint). A numerical failure ends it with that
 /// error, after the observers have seen nothing more (the state is not physical).
-pub fn run_until(sim: &mut dyn Sim, observers: &mut [&mut dyn Observer], stop: &dyn Fn() -> Option<Signal>) -> Result<()> {
+pub fn run_until(
+    sim: &mut dyn Sim,
+    observers: &mut [&mut dyn Observer],
+    stop: &dyn Fn() -> Option<Signal>,
+) -> Result<()> {
     notify(sim, observers)?;
     while !sim.finished() {
         if let Some(signal) = stop() {

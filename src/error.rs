@@ -24,7 +24,9 @@ pub enum Error {
     },
     /// A diagnostic of the whole state (an energy, a momentum, the front radius) is not finite,
     /// although every particle's own values are (e.g. a kinetic energy that overflows): exit 3.
-    #[error("numerical failure at step {step} (t = {time:.6e}): {quantity} = {value:e} (a diagnostic of the whole state)")]
+    #[error(
+        "numerical failure at step {step} (t = {time:.6e}): {quantity} = {value:e} (a diagnostic of the whole state)"
+    )]
     Diagnostic {
         /// Step at which the failure was detected.
         step: u64,

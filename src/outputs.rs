@@ -94,7 +94,11 @@ pub fn check(inputs: &[PathBuf], outputs: &[Output]) -> Result<()> {
             return Err(bad(format!("is the scene file {}; refusing to overwrite an input", input.display())));
         }
         if let Some(other) = outputs[..k].iter().find(|o| same_file(&o.path, &out.path)) {
-            return Err(bad(format!("is also the file of {} {}; give each output its own file", other.flag, other.path.display())));
+            return Err(bad(format!(
+                "is also the file of {} {}; give each output its own file",
+                other.flag,
+                other.path.display()
+            )));
         }
         probe_writable(&out.path).map_err(|e| bad(format!("cannot write: {e}")))?;
     }

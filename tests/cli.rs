@@ -133,3 +133,98 @@ fn scenes_lists_every_preset_and_show_prints_a_runnable_file() {
     let o = blastwave(&["run", &f, "--headless", "--quiet", "--max-steps", "2"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// The files in `dir` other than `keep` (temporary or partial files left behind).
+fn leftovers(dir: &std::path::Path, keep: &[&str]) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .expect("read dir")
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .filter(|n| !keep.contains(&n.as_str()))
+        .collect()
+}
+
+#[test]
+fn outputs_never_destroy_inputs_nor_leave_partial_files() {
+    let dir = tmp("safety");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let scene = dir.join("mine.toml");
+    let o = blastwave(&["scenes", "--show", "square-2d"]);
+    let scene_bytes = o.stdout;
+    std::fs::write(&scene, &scene_bytes).expect("write scene");
+    let old = b"old snapshot\n".to_vec();
+    let snap = dir.join("p3.txt");
+    std::fs::write(&snap, &old).expect("write old snapshot");
+    let (s, p) = (scene.to_str().expect("path"), snap.to_str().expect("path"));
+    // the scene file as the snapshot, directly and through a symlink
+    refused(&["run", s, "--headless", "--snapshot", s], "refusing to overwrite an input");
+    #[cfg(unix)]
+    {
+        let link = dir.join("link.csv");
+        std::os::unix::fs::symlink(&scene, &link).expect("symlink");
+        refused(&["run", s, "--headless", "--snapshot", link.to_str().expect("path")], "is the scene file");
+        std::fs::remove_file(&link).expect("remove link");
+    }
+    refused(&["run", s, "--headless", "--snapshot", dir.to_str().expect("path")], "is a directory");
+    // a run refused for another flag, and a run that fails (exit 3), leave the old snapshot
+    refused(&["run", s, "--headless", "--max-points", "0", "--snapshot", p], "--max-points");
+    let far = scene_file("floor2.toml", "t_end = 1.0", "t_end = 1e13");
+    let o = blastwave(&["run", &far, "--headless", "--snapshot", p]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&snap).expect("read"), old, "the old snapshot is untouched");
+    assert_eq!(std::fs::read(&scene).expect("read"), scene_bytes, "the scene is untouched");
+    assert_eq!(leftovers(&dir, &["mine.toml", "p3.txt"]), Vec::<String>::new(), "no partial file");
+    // a good run replaces it whole
+    let o = blastwave(&["run", s, "--headless", "--max-steps", "2", "--snapshot", p]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&snap).expect("read").starts_with("# scene=square-2d"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn wrong_runs_do_not_exit_0() {
+    // a velocity whose square overflows: every particle finite, the kinetic energy not
+    let f = scene_file("fast.toml", "density = 1.0\n", "density = 1.0\nvelocity = [1e300, 0.0]\n");
+    let o = blastwave(&["run", &f, "--headless"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("step 0") && err.contains("kinetic energy = inf"), "{err}");
+    assert_eq!(err.matches("square-2d").count(), 1, "the scene is named once: {err}");
+    // a region so far out that its particles cannot be told apart
+    let f = scene_file(
+        "far.toml",
+        "kind = \"box\"\nmin = [-0.5, -0.5]\nmax = [0.5, 0.5]",
+        "kind = \"ball\"\ncenter = [1e300, 0.0]\nradius = 0.5",
+    );
+    refused(&["run", &f, "--headless"], "too small for its distance from the origin");
+    // a blast with no gas within reach would lose its energy
+    let o = blastwave(&["scenes", "--show", "sedov-2d"]);
+    let text = String::from_utf8(o.stdout).expect("utf8");
+    let text =
+        text.replace("spacing = 0.0078125", "spacing = 0.05").replace("center = [0.0, 0.0]", "center = [3.0, 0.0]");
+    let p = tmp("lost-blast.toml");
+    std::fs::write(&p, text).expect("write");
+    refused(
+        &["run", p.to_str().expect("path"), "--headless"],
+        "blast.center [3.0, 0.0] has no gas within the kernel support",
+    );
+}
+
+#[test]
+fn hfact_must_give_a_sane_neighbour_number() {
+    let f = scene_file("hf-small.toml", "hfact = 1.2", "hfact = 1e-6");
+    refused(&["run", &f, "--headless"], "gives 1.26e-11 neighbours for the m4 kernel in 2D");
+    let f = scene_file("hf-large.toml", "hfact = 1.2", "hfact = 9.5");
+    refused(&["run", &f, "--headless"], "it must give 3 to 1000 (hfact 0.489 to 8.921)");
+    let f = scene_file("hf-ok.toml", "hfact = 1.2", "hfact = 2.0");
+    let o = blastwave(&["run", &f, "--headless", "--max-steps", "2"]);
+    assert!(o.status.success(), "hfact 2 (50 neighbours) runs: {}", stderr(&o));
+}
+
+#[test]
+fn flags_that_cannot_work_are_refused() {
+    refused(&["run", "square-2d", "--headless", "--threads", "5000"], "--threads must be 1 to");
+    refused(&["run", "square-2d", "--headless", "--max-points", "0"], "--max-points must be at least 1");
+    #[cfg(feature = "rerun")]
+    refused(&["blueprint", "--out", "/proc/no-such-dir/x"], "blueprint --out");
+}

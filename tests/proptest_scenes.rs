@@ -155,6 +155,7 @@ fn check(scene: &Scene) -> Result<(), TestCaseError> {
             prop_assert!(d.density_min > 0.0 && d.density_max.is_finite(), "{d:?}");
         }
         Err(Error::Numerical { quantity, .. }) => prop_assert!(!quantity.is_empty()),
+        Err(Error::Diagnostic { quantity, .. }) => prop_assert!(!quantity.is_empty()),
         Err(Error::Input(msg)) => prop_assert!(!msg.is_empty()),
         Err(e) => prop_assert!(false, "unexpected error kind: {e}"),
     }

@@ -1,6 +1,6 @@
 //! Recordings made by the command line (DESIGN 8): `run` and `compare` save every contract entity
 //! at every logged step; with no viewer on the PATH the default sink saves `blastwave.rrd`; Ctrl-C
-//! leaves a decodable recording and exits 130; the committed `blueprints/*.rbl` are current.
+//! (and SIGTERM, SIGHUP) leave a decodable recording and exit 130 (143, 129); the committed `blueprints/*.rbl` are current.
 #![cfg(feature = "rerun")]
 
 mod common;
@@ -118,31 +118,89 @@ fn unwritable_save_path_is_refused_before_the_run() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// Ctrl-C, SIGTERM and SIGHUP each stop the run at a step boundary: the recording is closed
+/// (decodable), the snapshot is written at the interrupted step, and the exit code is 128 + the
+/// signal number.
 #[test]
-fn ctrl_c_flushes_a_decodable_recording_and_exits_130() {
-    let dir = scratch("sigint");
-    let rrd = dir.join("c.rrd");
-    let child = Command::new(env!("CARGO_BIN_EXE_blastwave"))
-        .args(["run", "square-2d", "--t-end", "1e6", "--save", rrd.to_str().expect("path"), "--quiet"])
-        .current_dir(&dir)
-        .env("CI", "1")
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn");
-    // wait until steps are being written
-    let start = Instant::now();
-    while std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0) < 200_000 {
-        assert!(start.elapsed() < Duration::from_secs(60), "the run never wrote its recording");
-        std::thread::sleep(Duration::from_millis(50));
+fn signals_flush_a_decodable_recording_write_the_snapshot_and_exit_128_plus_n() {
+    for (signal, code, name) in [("INT", 130, "Ctrl-C"), ("TERM", 143, "SIGTERM"), ("HUP", 129, "SIGHUP")] {
+        let dir = scratch(&format!("sig{signal}"));
+        let rrd = dir.join("c.rrd");
+        let snap = dir.join("c.csv");
+        let child = Command::new(env!("CARGO_BIN_EXE_blastwave"))
+            .args(["run", "square-2d", "--t-end", "1e6", "--save", rrd.to_str().expect("path")])
+            .args(["--snapshot", snap.to_str().expect("path"), "--quiet"])
+            .current_dir(&dir)
+            .env("CI", "1")
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("spawn");
+        // wait until steps are being written
+        let start = Instant::now();
+        while std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0) < 200_000 {
+            assert!(start.elapsed() < Duration::from_secs(60), "the run never wrote its recording");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        let status =
+            Command::new("kill").args([&format!("-{signal}"), &child.id().to_string()]).status().expect("kill");
+        assert!(status.success());
+        let out = child.wait_with_output().expect("wait");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{signal}: {err}");
+        assert!(err.contains("interrupted at step") && err.contains(name), "{err}");
+        let s = summarize(&rrd).expect("a decodable recording after the signal");
+        let logged = s.steps("/square-2d/stats/energy/total");
+        assert!(logged > 2, "steps logged before the interrupt");
+        let header = std::fs::read_to_string(&snap).expect("the snapshot of the interrupted step");
+        let step: usize = header
+            .lines()
+            .next()
+            .and_then(|l| l.rsplit("step=").next())
+            .and_then(|n| n.trim().parse().ok())
+            .expect("a step in the header");
+        assert!(step > 0 && step + 1 >= logged, "{signal}: snapshot at step {step}, {logged} steps logged");
+        let _ = std::fs::remove_dir_all(dir);
     }
-    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill");
-    assert!(status.success());
-    let out = child.wait_with_output().expect("wait");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(130), "{err}");
-    assert!(err.contains("interrupted at step"), "{err}");
-    let s = summarize(&rrd).expect("a decodable recording after Ctrl-C");
-    assert!(s.steps("/square-2d/stats/energy/total") > 2, "steps logged before the interrupt");
+}
+
+/// `--save` onto the scene file is refused and leaves it whole; a `--connect` target that
+/// answers TCP but is not a viewer falls back to `blastwave.rrd` and says so.
+#[test]
+fn save_never_overwrites_the_scene_and_a_silent_connect_target_falls_back_to_a_file() {
+    let dir = scratch("safety");
+    let scene = dir.join("mine.toml");
+    let text = blastwave(&["scenes", "--show", "square-2d"], &dir).stdout;
+    std::fs::write(&scene, &text).expect("write scene");
+    let s = scene.to_str().expect("path");
+    let o = blastwave(&["run", s, "--save", s], &dir);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("refusing to overwrite an input"), "{err}");
+    let o = blastwave(&["run", s, "--save", "same.out", "--snapshot", "same.out"], &dir);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!dir.join("same.out").exists(), "nothing written");
+    assert_eq!(std::fs::read(&scene).expect("read"), text, "the scene is untouched");
+
+    // a listener that accepts and never speaks
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
+    let port = listener.local_addr().expect("addr").port();
+    let held = std::thread::spawn(move || {
+        let mut kept = Vec::new();
+        for _ in 0..4 {
+            match listener.accept() {
+                Ok((c, _)) => kept.push(c),
+                Err(_) => break,
+            }
+        }
+        std::thread::sleep(Duration::from_secs(10));
+    });
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let o = blastwave(&["run", "square-2d", "--max-steps", "5", "--connect", &url], &dir);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("not a Rerun viewer") && err.contains("blastwave.rrd"), "{err}");
+    check_scene(&dir.join("blastwave.rrd"), "square-2d", 6, false);
+    drop(held);
     let _ = std::fs::remove_dir_all(dir);
 }
 

@@ -504,6 +504,34 @@ fn spawn_viewer() -> Result<u16, RecordError> {
     }
 }
 
+/// How long a server on the viewer's port may take to answer the HTTP/2 preface.
+const HTTP2_ANSWER_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// Sends the HTTP/2 client preface and an empty SETTINGS frame on `stream` and checks that the
+/// first frame back is a SETTINGS frame (RFC 9113, sections 3.4 and 6.5): what every gRPC server
+/// over cleartext HTTP/2 sends first, and what a listener that is not one never does.
+fn answers_http2(mut stream: TcpStream) -> Result<(), String> {
+    use std::io::{Read, Write};
+    const PREFACE: &[u8] = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n";
+    // frame header: length 0 (3 bytes), type 0x4 SETTINGS, flags 0, stream 0 (4 bytes)
+    const SETTINGS: [u8; 9] = [0, 0, 0, 4, 0, 0, 0, 0, 0];
+    let not_a_viewer = |why: String| {
+        format!(
+            "something answers there but it is not a Rerun viewer ({why} within {} s)",
+            HTTP2_ANSWER_TIMEOUT.as_secs()
+        )
+    };
+    stream.set_read_timeout(Some(HTTP2_ANSWER_TIMEOUT)).map_err(|e| e.to_string())?;
+    stream.set_write_timeout(Some(HTTP2_ANSWER_TIMEOUT)).map_err(|e| e.to_string())?;
+    stream.write_all(PREFACE).and_then(|()| stream.write_all(&SETTINGS)).map_err(|e| not_a_viewer(format!("{e}")))?;
+    let mut header = [0u8; 9];
+    stream.read_exact(&mut header).map_err(|e| not_a_viewer(format!("no HTTP/2 answer: {e}")))?;
+    if header[3] != 4 {
+        return Err(not_a_viewer(format!("its first HTTP/2 frame has type {} rather than SETTINGS", header[3])));
+    }
+    Ok(())
+}
+
 /// The proxy URI of `url`, or [`RecordError::BadUrl`].
 fn parse_proxy_url(url: &str) -> Result<rerun::external::re_uri::ProxyUri, RecordError> {
     use rerun::external::re_uri::RedapUri;
@@ -522,8 +550,14 @@ fn open_grpc(url: &str, dropped: &Arc<sink::DropCounter>) -> Result<RecordingStr
     let host = host.trim_start_matches('[').trim_end_matches(']');
     let reachable = (host, uri.origin.port).to_socket_addrs().map_err(|err| err.to_string()).and_then(|mut addrs| {
         addrs
-            .find(|a| TcpStream::connect_timeout(a, CONNECT_CHECK_TIMEOUT).is_ok())
+            .find_map(|a| TcpStream::connect_timeout(&a, CONNECT_CHECK_TIMEOUT).ok())
             .ok_or_else(|| "connection refused or timed out".to_owned())
+    });
+    // Something answering on the port is not yet a viewer (a silent listener, an HTTP/1 server):
+    // over plain HTTP the gRPC server must answer the HTTP/2 preface with its SETTINGS frame.
+    let reachable = reachable.and_then(|stream| match uri.origin.scheme {
+        rerun::external::re_uri::Scheme::RerunHttp => answers_http2(stream),
+        rerun::external::re_uri::Scheme::RerunHttps => Ok(()),
     });
     if let Err(reason) = reachable {
         return Err(RecordError::ViewerUnreachable { address: url.to_owned(), reason });

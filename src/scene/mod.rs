@@ -325,6 +325,11 @@ impl Scene {
     }
 }
 
+/// A region's extent in each axis must be at least this fraction of its coordinates: its
+/// particles are then at least about 1e-9 of their positions apart, far above the 1.1e-16 of
+/// double precision (so the forces between them stay resolved).
+pub const MIN_RELATIVE_EXTENT: f64 = 1e-6;
+
 /// Fewest neighbours a particle may have inside its kernel support: with fewer, the density sum
 /// is little more than the self term and h cannot settle (hfact = 1e-6 in 2D crawls at dt ~ 1e-12).
 /// 3 allows 1D down to hfact 0.75 (the default 1.2 gives 4.8).
@@ -396,6 +401,19 @@ impl Blast {
 impl Shape {
     /// Checks the shape's components and extents in `dim` dimensions.
     pub fn validate(&self, dim: usize) -> Checked {
+        self.validate_components(dim)?;
+        let (lo, hi) = self.bounds();
+        check(lo.iter().chain(&hi).all(|x| x.is_finite()), "", || "must lie within finite coordinates".to_string())?;
+        // 300 particles across an extent must be told apart in double precision (a region
+        // centred at 1e300 has every particle at the same place and sampling panics)
+        check(lo.iter().zip(&hi).all(|(a, b)| b - a >= MIN_RELATIVE_EXTENT * a.abs().max(b.abs())), "", || {
+            format!(
+                "is too small for its distance from the origin: its extent in some axis is below {MIN_RELATIVE_EXTENT:e} of its coordinates (bounds {lo:?} to {hi:?}), so its particles cannot be placed apart in double precision; move it nearer the origin"
+            )
+        })
+    }
+
+    fn validate_components(&self, dim: usize) -> Checked {
         match self {
             Shape::Box { min, max } => {
                 check_vector("min", min, dim)?;
