@@ -129,14 +129,17 @@ mod tests {
         std::fs::write(&scene, "name = 'x'\n").expect("write");
         // the scene file itself, by another spelling of its path
         let other_spelling = dir.join(".").join("mine.toml");
-        refused(&[scene.clone()], &[Output::new("--snapshot", other_spelling)], "is the scene file");
+        refused(std::slice::from_ref(&scene), &[Output::new("--snapshot", other_spelling)], "is the scene file");
         // the same output twice, one not yet existing
         let out = dir.join("same.out");
         refused(&[], &[Output::new("--save", &out), Output::new("--snapshot", &out)], "--save");
         refused(&[], &[Output::new("--snapshot", &dir)], "is a directory");
         // distinct outputs are fine, and the check created nothing
-        check(&[scene.clone()], &[Output::new("--save", dir.join("a.rrd")), Output::new("--snapshot", &out)])
-            .expect("distinct outputs");
+        check(
+            std::slice::from_ref(&scene),
+            &[Output::new("--save", dir.join("a.rrd")), Output::new("--snapshot", &out)],
+        )
+        .expect("distinct outputs");
         assert!(!out.exists() && !dir.join("a.rrd").exists());
         assert_eq!(std::fs::read_to_string(&scene).expect("read"), "name = 'x'\n");
         std::fs::remove_dir_all(dir).ok();
@@ -152,10 +155,10 @@ mod tests {
         let hard = dir.join("hard.csv");
         std::os::unix::fs::symlink(&scene, &soft).expect("symlink");
         std::fs::hard_link(&scene, &hard).expect("hard link");
-        refused(&[scene.clone()], &[Output::new("--snapshot", &soft)], "is the scene file");
-        refused(&[scene.clone()], &[Output::new("--save", &hard)], "is the scene file");
+        refused(std::slice::from_ref(&scene), &[Output::new("--snapshot", &soft)], "is the scene file");
+        refused(std::slice::from_ref(&scene), &[Output::new("--save", &hard)], "is the scene file");
         // the scene given through the link, the output by its real name
-        refused(&[soft.clone()], &[Output::new("--save", &scene)], "is the scene file");
+        refused(std::slice::from_ref(&soft), &[Output::new("--save", &scene)], "is the scene file");
         std::fs::remove_dir_all(dir).ok();
     }
 
