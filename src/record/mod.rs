@@ -73,6 +73,11 @@ const NETWORK_QUEUE_BYTES: u64 = 256 * 1024 * 1024;
 /// How long to wait for a TCP answer when checking that a viewer is there.
 const CONNECT_CHECK_TIMEOUT: Duration = Duration::from_secs(1);
 
+/// How long a viewer that answers on its port may take to accept the first messages (store info
+/// and blueprint). Something else on that port (another server, a proxy that accepts every
+/// connection) never does, and the recording falls back to a file instead of being lost.
+const VIEWER_PROBE_TIMEOUT: Duration = Duration::from_secs(3);
+
 /// How long a spawned viewer may take to open its port (it takes 1–2 s; one that cannot open a
 /// window exits at once, and this is then the time before falling back to a file).
 const VIEWER_START_TIMEOUT: Duration = Duration::from_secs(8);
@@ -104,6 +109,16 @@ impl Sink {
             Self::Spawn
         } else {
             Self::Save(PathBuf::from(DEFAULT_RRD))
+        }
+    }
+
+    /// Checks what can be checked without opening anything (so before a long build): a
+    /// `--connect` URL that is not a Rerun proxy URL, `--serve` without the web viewer.
+    pub fn check(&self) -> Result<(), RecordError> {
+        match self {
+            Self::Connect(Some(url)) => parse_proxy_url(url).map(drop),
+            Self::Serve if !cfg!(feature = "web_viewer") => Err(RecordError::ServeUnavailable),
+            _ => Ok(()),
         }
     }
 
@@ -291,6 +306,20 @@ impl Recorder {
         if stream.is_enabled() {
             blueprint.send(&stream, activation())?;
         }
+        if let Target::Viewer(url) = &target
+            && stream.is_enabled()
+        {
+            // A TCP answer is not yet a viewer: the first messages must be taken.
+            if let Err(err) = stream.flush_with_timeout(VIEWER_PROBE_TIMEOUT) {
+                return Err(RecordError::ViewerUnreachable {
+                    address: url.clone(),
+                    reason: format!(
+                        "something answers there but did not take the recording within {} s ({err})",
+                        VIEWER_PROBE_TIMEOUT.as_secs()
+                    ),
+                });
+            }
+        }
         Ok(Self {
             stream,
             target,
@@ -475,22 +504,60 @@ fn spawn_viewer() -> Result<u16, RecordError> {
     }
 }
 
+/// How long a server on the viewer's port may take to answer the HTTP/2 preface.
+const HTTP2_ANSWER_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// Sends the HTTP/2 client preface and an empty SETTINGS frame on `stream` and checks that the
+/// first frame back is a SETTINGS frame (RFC 9113, sections 3.4 and 6.5): what every gRPC server
+/// over cleartext HTTP/2 sends first, and what a listener that is not one never does.
+fn answers_http2(mut stream: TcpStream) -> Result<(), String> {
+    use std::io::{Read, Write};
+    const PREFACE: &[u8] = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n";
+    // frame header: length 0 (3 bytes), type 0x4 SETTINGS, flags 0, stream 0 (4 bytes)
+    const SETTINGS: [u8; 9] = [0, 0, 0, 4, 0, 0, 0, 0, 0];
+    let not_a_viewer = |why: String| {
+        format!(
+            "something answers there but it is not a Rerun viewer ({why} within {} s)",
+            HTTP2_ANSWER_TIMEOUT.as_secs()
+        )
+    };
+    stream.set_read_timeout(Some(HTTP2_ANSWER_TIMEOUT)).map_err(|e| e.to_string())?;
+    stream.set_write_timeout(Some(HTTP2_ANSWER_TIMEOUT)).map_err(|e| e.to_string())?;
+    stream.write_all(PREFACE).and_then(|()| stream.write_all(&SETTINGS)).map_err(|e| not_a_viewer(format!("{e}")))?;
+    let mut header = [0u8; 9];
+    stream.read_exact(&mut header).map_err(|e| not_a_viewer(format!("no HTTP/2 answer: {e}")))?;
+    if header[3] != 4 {
+        return Err(not_a_viewer(format!("its first HTTP/2 frame has type {} rather than SETTINGS", header[3])));
+    }
+    Ok(())
+}
+
+/// The proxy URI of `url`, or [`RecordError::BadUrl`].
+fn parse_proxy_url(url: &str) -> Result<rerun::external::re_uri::ProxyUri, RecordError> {
+    use rerun::external::re_uri::RedapUri;
+    match url.parse::<RedapUri>() {
+        Ok(RedapUri::Proxy(uri)) => Ok(uri),
+        _ => Err(RecordError::BadUrl { url: url.to_owned() }),
+    }
+}
+
 /// A recording stream to a viewer's gRPC proxy at `url`, behind the non-blocking queue.
 fn open_grpc(url: &str, dropped: &Arc<sink::DropCounter>) -> Result<RecordingStream, RecordError> {
-    use rerun::external::re_uri::RedapUri;
-
-    let bad_url = || RecordError::BadUrl { url: url.to_owned() };
-    let Ok(RedapUri::Proxy(uri)) = url.parse::<RedapUri>() else {
-        return Err(bad_url());
-    };
+    let uri = parse_proxy_url(url)?;
     // Without a listener the gRPC client would retry for ever and buffer; say so now instead,
     // so that the caller can fall back to a file.
     let host = uri.origin.host.to_string();
     let host = host.trim_start_matches('[').trim_end_matches(']');
     let reachable = (host, uri.origin.port).to_socket_addrs().map_err(|err| err.to_string()).and_then(|mut addrs| {
         addrs
-            .find(|a| TcpStream::connect_timeout(a, CONNECT_CHECK_TIMEOUT).is_ok())
+            .find_map(|a| TcpStream::connect_timeout(&a, CONNECT_CHECK_TIMEOUT).ok())
             .ok_or_else(|| "connection refused or timed out".to_owned())
+    });
+    // Something answering on the port is not yet a viewer (a silent listener, an HTTP/1 server):
+    // over plain HTTP the gRPC server must answer the HTTP/2 preface with its SETTINGS frame.
+    let reachable = reachable.and_then(|stream| match uri.origin.scheme {
+        rerun::external::re_uri::Scheme::RerunHttp => answers_http2(stream),
+        rerun::external::re_uri::Scheme::RerunHttps => Ok(()),
     });
     if let Err(reason) = reachable {
         return Err(RecordError::ViewerUnreachable { address: url.to_owned(), reason });
