@@ -5,7 +5,9 @@
 //! through the peak of 0.01-wide radial density bins; the total energy change).
 //!
 //! A scheme name may end in `+global` or `+individual` (the stepping; default the preset's) and
-//! `+ac0` (no conductivity); `SEDOV_N` sets the Sedov particle count (default the preset's 32^3).
+//! `+ac0` (no conductivity); `SEDOV_N` sets the Sedov particle count (default the preset's 32^3), `DT_MAX` the
+//! individual stepping's dt_max, `SHOW_BINS=K` prints the time bins every K steps,
+//! `CFL` and `AC` set the Courant factor and the conductivity.
 //!
 //! cargo run --release --example shock_errors [-- sod|sedov] [SCHEME ...]
 
@@ -17,19 +19,26 @@ use blastwave::solver::{RunOptions, build};
 fn with_scheme(mut scene: Scene, scheme: &str) -> Scene {
     let mut scheme = scheme.to_string();
     if let Some(s) = scheme.strip_suffix("+individual") {
-        scene.physics.stepping = Stepping::Individual { dt_max: None };
+        let dt_max = std::env::var("DT_MAX").ok().and_then(|v| v.parse().ok());
+        scene.physics.stepping = Stepping::Individual { dt_max };
         scheme = s.to_string();
     } else if let Some(s) = scheme.strip_suffix("+global") {
         scene.physics.stepping = Stepping::Global;
         scheme = s.to_string();
     }
+    if let Some(c) = std::env::var("CFL").ok().and_then(|v| v.parse().ok()) {
+        scene.physics.cfl = c;
+    }
     let scheme = scheme.as_str();
     let SchemeSpec::Modern(p) = scene.physics.scheme else { return scene };
     // "+ac0": the same scheme without artificial conductivity
-    let (name, p) = match scheme.strip_suffix("+ac0") {
+    let (name, mut p) = match scheme.strip_suffix("+ac0") {
         Some(n) => (n, blastwave::physics::schemes::modern::Params { conductivity: 0.0, ..p }),
         None => (scheme, p),
     };
+    if let Some(ac) = std::env::var("AC").ok().and_then(|v| v.parse().ok()) {
+        p.conductivity = ac;
+    }
     scene.physics.scheme = match name {
         "pressure-energy" => SchemeSpec::PressureEnergy(p),
         _ => SchemeSpec::Modern(p),
@@ -42,7 +51,24 @@ fn run(scene: &Scene) -> Result<(Frame, Frame, f64, u64), Box<dyn std::error::Er
     let cpu0 = blastwave::cputime::process_cpu_seconds();
     let mut sim = build(scene, &RunOptions::default())?;
     let first = sim.frame();
-    blastwave::driver::run_to_end(sim.as_mut())?;
+    let cpu_setup = blastwave::cputime::process_cpu_seconds() - cpu0;
+    println!("  set-up (initial h, blast, first forces): CPU {cpu_setup:.2} s");
+    let every = std::env::var("SHOW_BINS").ok().and_then(|v| v.parse::<u64>().ok());
+    while !sim.finished() {
+        sim.step()?;
+        if let Some(k) = every.filter(|&k| k > 0 && sim.steps().is_multiple_of(k)) {
+            let f = sim.frame();
+            let _ = k;
+            println!(
+                "  step {} t {:.5} dt {:.2e} active {:.4} bins (dt_max/2^k) {:?}",
+                sim.steps(),
+                sim.time(),
+                f.diagnostics.dt,
+                f.diagnostics.active_fraction,
+                f.timebins
+            );
+        }
+    }
     let f = sim.frame();
     let cpu = blastwave::cputime::process_cpu_seconds() - cpu0;
     println!(

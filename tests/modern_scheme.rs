@@ -5,6 +5,7 @@
 mod common;
 
 use blastwave::exact::Sedov;
+use blastwave::physics::Stepping;
 use blastwave::scene::presets::preset;
 use blastwave::solver::{RunOptions, Sim, build};
 
@@ -116,7 +117,9 @@ fn modern_presets_bitwise_unchanged_by_the_scheme_seam() {
         ("sedov-3d", 1000, 20, 0x6d22_518f_3f8a_1199),
     ];
     for (name, n, steps, want) in cases {
-        let scene = preset(name).expect("preset").with_particles(n).expect("rescale");
+        let mut scene = preset(name).expect("preset").with_particles(n).expect("rescale");
+        // pinned before the presets moved to individual stepping
+        scene.physics.stepping = Stepping::Global;
         let buf = common::run_snapshot(&scene, &RunOptions { max_steps: Some(steps), ..Default::default() });
         assert_eq!(fnv1a(&buf), want, "{name}: snapshot differs from the solver before the seam");
     }

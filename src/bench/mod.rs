@@ -15,7 +15,8 @@
 //! `cpu_s` is the CPU time the whole process used meanwhile, user + system, summed over all
 //! threads ([`crate::cputime::process_cpu_seconds`]): about `threads x wall_s` when the pair loops keep every
 //! worker busy, less where the serial parts (tree build, integrator, diagnostics) dominate.
-//! `us_per_particle_step` = 1e6 wall_s / (particles x steps).
+//! `us_per_particle_step` = 1e6 wall_s / particle_updates (particles x steps under global
+//! stepping; under individual stepping only the particles that took each step count).
 //!
 //! Files: [`variants`] (the variants of the method), [`runner`] (the runs and their rows, the CSV),
 //! [`plot`] (the work–precision plot), [`search_table`] (the original study's neighbour-search

@@ -37,6 +37,7 @@ pub const CSV_COLUMNS: &[&str] = &[
     "front_radius_rel_err",
     "energy_rel_err",
     "momentum_abs_err",
+    "particle_updates",
     "pass",
     "threads",
     "error",
@@ -57,7 +58,8 @@ pub struct Row {
     pub wall_s: f64,
     /// CPU seconds, all threads.
     pub cpu_s: f64,
-    /// Wall-clock microseconds per particle and step.
+    /// Wall-clock microseconds per particle update (a particle's step: under global stepping
+    /// every particle every step).
     pub us_per_particle_step: Option<f64>,
     /// L1 density error.
     pub l1_density: Option<f64>,
@@ -69,6 +71,8 @@ pub struct Row {
     pub energy_rel_err: Option<f64>,
     /// Momentum absolute error.
     pub momentum_abs_err: Option<f64>,
+    /// Particle updates: the sum over steps of the particles that took a step.
+    pub particle_updates: u64,
     /// Within the case's bounds at this resolution.
     pub pass: bool,
     /// Worker threads.
@@ -80,7 +84,7 @@ pub struct Row {
 impl Row {
     fn from_outcome(o: &Outcome, variant: &str) -> Row {
         let m = &o.metrics;
-        let work = o.particles as f64 * o.steps as f64;
+        let work = o.updates as f64;
         Row {
             case: o.case.clone(),
             variant: variant.to_string(),
@@ -94,6 +98,7 @@ impl Row {
             front_radius_rel_err: m.front_radius_rel_err,
             energy_rel_err: m.energy_rel_err,
             momentum_abs_err: m.momentum_abs_err,
+            particle_updates: o.updates,
             pass: o.pass,
             threads: rayon::current_num_threads(),
             error: o.reason.clone(),
@@ -110,7 +115,7 @@ impl Row {
         let f = |x: Option<f64>| x.map(|v| format!("{v:e}")).unwrap_or_default();
         let err = self.error.as_deref().unwrap_or("").replace('"', "'");
         format!(
-            "{},{},{},{},{:.4},{:.2},{},{},{},{},{},{},{},{},\"{}\"",
+            "{},{},{},{},{:.4},{:.2},{},{},{},{},{},{},{},{},{},\"{}\"",
             self.case,
             self.variant,
             self.particles,
@@ -123,6 +128,7 @@ impl Row {
             f(self.front_radius_rel_err),
             f(self.energy_rel_err),
             f(self.momentum_abs_err),
+            self.particle_updates,
             self.pass,
             self.threads,
             err

@@ -4,7 +4,7 @@
 use crate::kernel::KernelKind;
 use crate::neighbours::NeighbourMethod;
 use crate::physics::schemes::{modern, original};
-use crate::physics::{Integrator, SchemeSpec, Viscosity};
+use crate::physics::{Integrator, SchemeSpec, Stepping, Viscosity};
 use crate::scene::{Scene, presets};
 use crate::solver::RunOptions;
 
@@ -86,10 +86,34 @@ pub const VARIANTS: &[Variant] = &[
                 Integrator::Leapfrog => Integrator::Kdk,
                 Integrator::Kdk => Integrator::Leapfrog,
             };
+            // individual steps are kick-drift-kick's
+            s.physics.stepping = Stepping::Global;
             Ok(())
         },
     },
+    Variant {
+        name: "stepping=other",
+        what: "the preset with the other stepping (individual block timesteps for a global one, global for an individual one; KDK schemes with Newton–Raphson h)",
+        apply: other_stepping,
+    },
 ];
+
+/// Global stepping for an individual preset; individual (default dt_max) for a global one where
+/// it applies (kick–drift–kick and Newton–Raphson h).
+fn other_stepping(s: &mut Scene, _: &mut RunOptions) -> std::result::Result<(), String> {
+    if !s.physics.stepping.is_global() {
+        s.physics.stepping = Stepping::Global;
+        return Ok(());
+    }
+    if s.physics.integrator != Integrator::Kdk {
+        return Err("individual stepping needs the KDK integrator".into());
+    }
+    if !s.physics.scheme.newton_raphson_h() {
+        return Err("individual stepping needs Newton–Raphson h".into());
+    }
+    s.physics.stepping = Stepping::Individual { dt_max: None };
+    Ok(())
+}
 
 /// The original method's numerics (DESIGN 2: M4, hfact 1.2, evolved h, Monaghan–Gingold
 /// viscosity, the symmetric force, the original leapfrog), keeping the scene's EOS (an ideal-gas

@@ -21,8 +21,8 @@ use std::path::{Path, PathBuf};
 
 use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
-    Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial2DView,
-    Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
+    BarChartView, Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel,
+    Spatial2DView, Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
 };
 use rerun::external::arrow::array::{Array, ArrayRef};
 use rerun::external::arrow::util::display::{ArrayFormatter, FormatOptions};
@@ -47,6 +47,8 @@ pub struct SceneSpec {
     pub has_profile: bool,
     /// True for a blast (a `[blast]`): the shock radius is plotted.
     pub blast: bool,
+    /// True under individual stepping: the time bins and the active fraction are plotted.
+    pub individual: bool,
 }
 
 impl SceneSpec {
@@ -57,12 +59,13 @@ impl SceneSpec {
             dim: scene.dim,
             has_profile: scene.exact.is_some(),
             blast: scene.blast.is_some(),
+            individual: !scene.physics.stepping.is_global(),
         }
     }
 
     /// A scene without an exact solution or a blast.
     pub fn plain(name: &str, dim: usize) -> Self {
-        Self { name: name.to_owned(), dim, has_profile: false, blast: false }
+        Self { name: name.to_owned(), dim, has_profile: false, blast: false, individual: false }
     }
 }
 
@@ -169,7 +172,7 @@ fn with_panels(blueprint: Blueprint, timeline: &str) -> Blueprint {
 
 /// [`single_for`] a scene without a blast.
 pub fn single(name: &str, dim: usize, has_profile: bool) -> Blueprint {
-    single_for(&SceneSpec { name: name.to_owned(), dim, has_profile, blast: false })
+    single_for(&SceneSpec { name: name.to_owned(), dim, has_profile, blast: false, individual: false })
 }
 
 /// The layout of one scene: on the left its pictures (particles, or for 3D the z = 0 slice with
@@ -207,6 +210,11 @@ pub fn single_for(spec: &SceneSpec) -> Blueprint {
     ];
     if spec.blast {
         tabs.push(series(name, "front_radius", "front radius"));
+    }
+    if spec.individual {
+        // entry k of the bar chart: particles stepping with dt_max / 2^k
+        tabs.push(BarChartView::new("time bins").with_origin(format!("{scene}/stats/timebins")).into());
+        tabs.push(series(name, "active_fraction", "active fraction"));
     }
     tabs.push(TextDocumentView::new("config").with_origin(format!("{scene}/config")).into());
     let more = Tabs::new(tabs);
@@ -518,7 +526,13 @@ mod tests {
     fn layouts_write_and_check_as_a_set() {
         let dir = std::env::temp_dir().join(format!("bw-layouts-{}", std::process::id()));
         let layouts = [
-            Layout::Single(SceneSpec { name: "sedov-2d".to_owned(), dim: 2, has_profile: true, blast: true }),
+            Layout::Single(SceneSpec {
+                name: "sedov-2d".to_owned(),
+                dim: 2,
+                has_profile: true,
+                blast: true,
+                individual: true,
+            }),
             Layout::Compare(vec![SceneSpec::plain("a b", 1), SceneSpec::plain("c", 3)]),
         ];
         assert_eq!(layouts[1].file_name(), "compare-a_b-c.rbl");
@@ -548,9 +562,11 @@ mod tests {
         assert_ne!(a, c);
         let d = canonical(&single("sedov-2d", 3, true)).expect("blueprint test I/O");
         assert_ne!(a, d);
-        let blast = SceneSpec { name: "sedov-2d".to_owned(), dim: 2, has_profile: true, blast: true };
+        let blast = SceneSpec { name: "sedov-2d".to_owned(), dim: 2, has_profile: true, blast: true, individual: true };
         let e = canonical(&single_for(&blast)).expect("blueprint test I/O");
         assert!(e.contains("/sedov-2d/stats/shock_radius_exact"), "{e}");
+        assert!(e.contains("/sedov-2d/stats/timebins") && e.contains("/sedov-2d/stats/active_fraction"), "{e}");
+        assert!(!a.contains("/sedov-2d/stats/timebins"), "global stepping has no time bins");
         assert!(a.contains("/sedov-2d/profile/axes/velocity/**") && a.contains("/sedov-2d/map/**"), "{a}");
         assert!(d.contains("/sedov-2d/slice/**"), "{d}");
     }

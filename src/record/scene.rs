@@ -13,6 +13,8 @@
 //! - `profile/{density,velocity,pressure}` with `_exact` curves and `profile/axes/<q>` (axis
 //!   lines, ticks and labelled tick values) where the scene has an exact solution;
 //! - `stats/shock_radius` (+ `_exact`) for blasts.
+//! - `stats/timebins` (BarChart: bar k counts the particles stepping with dt_max / 2^k) and
+//!   `stats/active_fraction` under individual stepping.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -171,6 +173,8 @@ struct Paths {
     l1_density: EntityPath,
     shock_radius: EntityPath,
     shock_radius_exact: EntityPath,
+    timebins: EntityPath,
+    active_fraction: EntityPath,
     profiles: Vec<ProfilePaths>,
 }
 
@@ -208,6 +212,8 @@ impl Paths {
             l1_density: under("stats/error/l1_density"),
             shock_radius: under("stats/shock_radius"),
             shock_radius_exact: under("stats/shock_radius_exact"),
+            timebins: under("stats/timebins"),
+            active_fraction: under("stats/active_fraction"),
             profiles,
         }
     }
@@ -246,6 +252,8 @@ pub struct SceneRecorder {
     notices: Vec<String>,
     warned_missing_field: bool,
     error_started: bool,
+    /// Whether the active-fraction series has been styled (its first value, individual stepping).
+    bins_started: bool,
     /// The scene's exact solution, for the profile curve and the live L1 error.
     exact: Option<Box<dyn Exact>>,
     /// Boxes and colour ranges shared with the other scenes of the recording.
@@ -294,6 +302,7 @@ impl SceneRecorder {
             notices: Vec::new(),
             warned_missing_field: false,
             error_started: false,
+            bins_started: false,
             exact,
             scales,
             scene_index,
@@ -439,6 +448,18 @@ impl SceneRecorder {
             if let Some(r) = self.exact.as_deref().and_then(|e| e.front(frame.time())) {
                 self.row(self.paths.shock_radius_exact.clone(), time.clone(), &[&rerun::Scalars::single(r)]);
             }
+        }
+        if !frame.timebins.is_empty() {
+            // individual stepping: bar k is the particles stepping with dt_max / 2^k
+            let bins: Vec<i64> = frame.timebins.iter().map(|&c| c as i64).collect();
+            self.row(self.paths.timebins.clone(), time.clone(), &[&rerun::BarChart::new(bins.as_slice())]);
+            if !self.bins_started {
+                self.bins_started = true;
+                let style = self.series_style(format!("{} active_fraction", self.name));
+                self.row(self.paths.active_fraction.clone(), TimePoint::default(), &[&style]);
+            }
+            let active = rerun::Scalars::single(d.active_fraction);
+            self.row(self.paths.active_fraction.clone(), time.clone(), &[&active]);
         }
         let Some(exact) = self.exact.as_deref() else { return Ok(()) };
         if let Some(l1) = reference::l1_density(exact, frame) {

@@ -73,8 +73,12 @@ impl<V: Point> Simulation<V> {
 
         // the closing half kick of the active particles, and the scheme's end of their steps
         let mut step_dt = vec![0.0; n];
-        self.particles.par_iter_mut().zip(self.clocks.par_iter()).zip(step_dt.par_iter_mut()).zip(active.par_iter()).for_each(
-            |(((p, c), dt), &a)| {
+        self.particles
+            .par_iter_mut()
+            .zip(self.clocks.par_iter())
+            .zip(step_dt.par_iter_mut())
+            .zip(active.par_iter())
+            .for_each(|(((p, c), dt), &a)| {
                 if a {
                     *dt = tl.span(c.end - c.begin);
                     p.vel = c.v_half + p.acc * (0.5 * *dt);
@@ -82,8 +86,7 @@ impl<V: Point> Simulation<V> {
                         p.u = c.u_half + p.dudt * (0.5 * *dt);
                     }
                 }
-            },
-        );
+            });
         self.passes.end_steps(&self.particles, &step_dt);
 
         // their next steps
@@ -104,7 +107,10 @@ impl<V: Point> Simulation<V> {
             c.open(&tl, next, b, p.vel, p.acc, p.u, p.dudt);
         }
 
-        // wake the inactive particles an active neighbour found too slow
+        // wake the inactive particles an active neighbour found too slow (Durier & Dalla
+        // Vecchia 2012): the step ends at the first end of a step of the bin the limiter allows
+        // beside that neighbour. (Ending it with the neighbour's own next step, tried: 1.7x the
+        // particle updates on sedov-3d for the same energy error.)
         for i in 0..n {
             let w = wake[i].load(Ordering::Relaxed);
             let c = &mut self.clocks[i];
@@ -180,5 +186,58 @@ impl<V: Point> Simulation<V> {
             out.pop();
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::Stepping;
+    use crate::scene::presets::preset;
+    use crate::solver::RunOptions;
+    use crate::space::{DVec2, Vector};
+
+    /// Whether particles i and j are within either's support.
+    fn near(sim: &Simulation<DVec2>, i: usize, j: usize) -> bool {
+        let (p, q) = (&sim.particles[i], &sim.particles[j]);
+        let r = (p.pos - q.pos).norm2().sqrt();
+        r < 2.0 * p.h.max(q.h) * 1.05
+    }
+
+    #[test]
+    fn gas_at_rest_overtaken_by_the_shock_is_woken() {
+        let mut scene = preset("sedov-2d").expect("preset").with_particles(1024).expect("rescale");
+        scene.physics.stepping = Stepping::Individual { dt_max: None };
+        let mut sim = Simulation::<DVec2>::new(&scene, &RunOptions::default()).expect("build");
+        let mut woken_at_rest = 0;
+        for _ in 0..200 {
+            let before = sim.clocks.clone();
+            let speed: Vec<f64> = sim.particles.iter().map(|p| p.vel.norm2().sqrt()).collect();
+            sim.step_individual().expect("step");
+            let now = sim.now;
+            for (i, (b, a)) in before.iter().zip(&sim.clocks).enumerate() {
+                if b.end == now || a.end == b.end {
+                    continue; // active, or left alone
+                }
+                // woken: the same step, cut short to a bin LIMIT_BINS above an active
+                // neighbour's that was more than LIMIT_BINS bins faster
+                assert_eq!(a.begin, b.begin, "particle {i}: a woken step keeps its start");
+                assert!(a.end < b.end && a.end > now, "particle {i}: woken to end in ({now}, {})", b.end);
+                assert!(a.bin < b.bin && a.bin >= LIMIT_BINS, "particle {i}: bin {} -> {}", b.bin, a.bin);
+                assert!(a.end.is_multiple_of(ticks(a.bin)), "particle {i}: the woken step ends on its bin's grid");
+                let waker = a.bin - LIMIT_BINS;
+                assert!(
+                    before.iter().enumerate().any(|(j, c)| c.end == now && c.bin == waker && near(&sim, i, j)),
+                    "particle {i}: no active neighbour in bin {waker}"
+                );
+                if speed[i] < 1e-3 {
+                    woken_at_rest += 1;
+                }
+            }
+            if woken_at_rest > 0 && sim.time > 0.02 {
+                break;
+            }
+        }
+        assert!(woken_at_rest > 0, "no particle at rest was woken by the arriving shock");
     }
 }

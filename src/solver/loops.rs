@@ -93,8 +93,10 @@ pub(crate) struct Limiter<'a> {
     pub bins: &'a [u8],
     /// Out: the smallest bin among each active particle's neighbours (itself included).
     pub fastest: &'a [AtomicU8],
-    /// Out: for an inactive particle, the smallest bin of an active neighbour more than
-    /// [`LIMIT_BINS`] bins faster ([`u8::MAX`]: none).
+    /// Out: for an inactive particle with an active neighbour more than [`LIMIT_BINS`] bins
+    /// faster, the bin it must wake to: the fastest such neighbour's + [`LIMIT_BINS`] (as in
+    /// SWIFT: waking it to the neighbour's own bin would spread the fastest bin through the
+    /// whole gas, a kernel radius a step) ([`u8::MAX`]: none).
     pub wake: &'a [AtomicU8],
 }
 
@@ -357,8 +359,9 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                             if let Some(l) = limiter {
                                 let bin_j = l.bins[j];
                                 fastest = fastest.min(bin_j);
-                                if bin_j > bin_i + LIMIT_BINS && !work.is_active(j) {
-                                    l.wake[j].fetch_min(bin_i, Ordering::Relaxed);
+                                let allowed = bin_i + LIMIT_BINS;
+                                if bin_j > allowed && !work.is_active(j) {
+                                    l.wake[j].fetch_min(allowed, Ordering::Relaxed);
                                 }
                             }
                             // coincident particles exert no force (grad W(0) = 0)

@@ -311,7 +311,8 @@ impl<V: Point> Sim for Simulation<V> {
         let method = self.opts.neighbours;
         match self.scene.physics.integrator {
             Integrator::Leapfrog => {
-                let (passes, work) = (&mut self.passes, Work { groups: &self.groups, active: None, limiter: None, reuse_search: false });
+                let (passes, work) =
+                    (&mut self.passes, Work { groups: &self.groups, active: None, limiter: None, reuse_search: false });
                 integrate::leapfrog_step(&mut self.particles, dt, energy, |p| {
                     passes.evaluate(p, method, &work);
                     Ok(())
@@ -321,7 +322,8 @@ impl<V: Point> Sim for Simulation<V> {
             }
             Integrator::Kdk => {
                 self.relax_h();
-                let (passes, work) = (&mut self.passes, Work { groups: &self.groups, active: None, limiter: None, reuse_search: false });
+                let (passes, work) =
+                    (&mut self.passes, Work { groups: &self.groups, active: None, limiter: None, reuse_search: false });
                 integrate::kdk_step(&mut self.particles, dt, energy, |p| {
                     passes.evaluate(p, method, &work);
                     Ok(())

@@ -80,6 +80,7 @@ impl<V: Vector> Clock<V> {
     /// Opens a step of bin `b` at tick `now` from the full velocity `vel` and energy `u` and
     /// their rates `acc`, `dudt` (length, time per the timeline `tl`).
     pub fn open(&mut self, tl: &Timeline, now: u64, b: u8, vel: V, acc: V, u: f64, dudt: f64) {
+        debug_assert!(now.is_multiple_of(ticks(b)), "a step of bin {b} opened off its grid at tick {now}");
         let half = 0.5 * tl.span(ticks(b));
         self.v_half = vel + acc * half;
         self.u_half = u + dudt * half;
@@ -98,13 +99,13 @@ impl<V: Vector> Clock<V> {
 
 /// The new bin of a particle that has just ended its step at tick `now`: the longest its
 /// criteria allow (`wanted`), at most `limit` (its fastest neighbour's bin + the limiter's
-/// range), and at most one bin longer than `old`, that only where `now` is a whole step of the
-/// longer bin.
+/// range), at most one bin longer than `old`, and one whose steps `now` starts (a whole number
+/// of them from t = 0), so that every step of a bin ends where the coarser bins' steps may: a
+/// step cut short by a wake-up ends on its waker's grid, not its own bin's.
 pub fn next_bin(wanted: u8, limit: u8, old: u8, now: u64) -> u8 {
-    let mut b = wanted.min(limit).min(MAX_BIN);
-    if b > old {
-        let up = old + 1;
-        b = if now.is_multiple_of(ticks(up)) { up } else { old };
+    let mut b = wanted.min(limit).min(MAX_BIN).min(old.saturating_add(1));
+    while b > 0 && !now.is_multiple_of(ticks(b)) {
+        b -= 1;
     }
     b
 }
@@ -135,6 +136,8 @@ mod tests {
         assert_eq!(next_bin(10, 40, 5, 32), 5, "32 is not a whole step of bin 6");
         assert_eq!(next_bin(3, 40, 5, 32), 3, "shrinking is always allowed");
         assert_eq!(next_bin(10, 4, 5, 64), 4, "the limiter caps it");
+        assert_eq!(next_bin(5, 40, 5, 8), 3, "a step starts on its own bin's grid");
+        assert_eq!(next_bin(5, 40, 5, 0), 5, "t = 0 starts every bin");
     }
 
     #[test]

@@ -29,6 +29,9 @@ pub struct Outcome {
     pub t_end: f64,
     /// Steps taken.
     pub steps: u64,
+    /// Particle updates (the sum over steps of the particles that took a step: `particles x
+    /// steps` under global stepping, far fewer under individual stepping).
+    pub updates: u64,
     /// Wall-clock seconds of the run (build, initial h and every step; not the comparison).
     pub wall_s: f64,
     /// CPU seconds of the process over the run (all threads, user + system; see
@@ -52,6 +55,7 @@ impl Outcome {
             particles: 0,
             t_end,
             steps: 0,
+            updates: 0,
             wall_s: 0.0,
             cpu_s: 0.0,
             metrics: Metrics::default(),
@@ -114,6 +118,7 @@ pub fn run_scene(case: &Case, scene: &Scene, opts: &RunOptions) -> Outcome {
         particles: sim.len(),
         t_end: scene.t_end,
         steps: sim.steps(),
+        updates: last.diagnostics.updates,
         wall_s: wall,
         cpu_s: cpu,
         metrics: m,

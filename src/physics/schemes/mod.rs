@@ -45,6 +45,12 @@ impl SchemeSpec {
         }
     }
 
+    /// Whether h is found by Newton–Raphson iteration from the density (modern, pressure-energy)
+    /// rather than evolved (the original method's).
+    pub fn newton_raphson_h(&self) -> bool {
+        matches!(self, SchemeSpec::Modern(_) | SchemeSpec::PressureEnergy(_))
+    }
+
     /// The scheme's artificial viscosity.
     pub fn viscosity(&self) -> Viscosity {
         match self {
