@@ -15,8 +15,11 @@ use blastwave::error::Error;
 use blastwave::frame::Frame;
 use blastwave::neighbours::NeighbourMethod;
 use blastwave::scene::{Scene, presets};
+use blastwave::scene::sweep::Planned;
 use blastwave::snapshot;
 use blastwave::solver::{RunOptions, Sim, build};
+
+use crate::setups::{self, ScenePool, SetFlags, VaryFlags};
 
 /// Default `--map-every` (the recorder's).
 #[cfg(feature = "rerun")]
@@ -57,17 +60,22 @@ enum Command {
     },
     /// Run several scenes side by side into one recording.
     Compare {
-        /// Two or more presets or scene files.
-        #[arg(required = true, num_args = 2..)]
+        /// Presets or scene files (two or more, or one with --vary); `SCENE@KEY=VALUE` changes
+        /// that scene only.
+        #[arg(required = true, num_args = 1..)]
         scenes: Vec<String>,
+        #[command(flatten)]
+        vary: VaryFlags,
         #[command(flatten)]
         common: Common,
     },
     /// List the presets, or print one as an editable scene file.
     Scenes {
-        /// Print this preset as TOML.
+        /// Print this preset as TOML (with --set: the scene those overrides make).
         #[arg(long)]
         show: Option<String>,
+        #[command(flatten)]
+        sets: SetFlags,
     },
     /// Compare each verification case with its exact solution; exit 0 only if all pass.
     Verify {
@@ -82,6 +90,8 @@ enum Command {
         /// One JSON object a line per run (DESIGN 10).
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        sets: SetFlags,
     },
     /// Work–precision benchmark: every case at several resolutions and in each variant.
     Bench {
@@ -94,6 +104,8 @@ enum Command {
         /// Directory for work-precision.csv, the plots and neighbour-search.csv.
         #[arg(long, default_value = "bench-out")]
         out: PathBuf,
+        #[command(flatten)]
+        sets: SetFlags,
     },
     /// Write the viewer layouts (blueprints) as .rbl files.
     #[cfg(feature = "rerun")]
@@ -161,6 +173,8 @@ struct Common {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    sets: SetFlags,
 }
 
 /// Parses the command line, runs it, and returns the process exit code.
@@ -175,16 +189,28 @@ pub fn main() -> i32 {
     };
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
     let result = match cli.command {
-        None => run_scenes(&[presets::DEFAULT_PRESET.to_string()], &default_common(), false),
-        Some(Command::Run { scene, common }) => run_scenes(&[scene], &common, false),
-        Some(Command::Compare { scenes, common }) => run_scenes(&scenes, &common, true),
-        Some(Command::Scenes { show }) => scenes(show.as_deref()),
-        Some(Command::Verify { cases, resolution, convergence, json }) => {
+        None => run_scenes(presets::DEFAULT_PRESET, &default_common(), false),
+        Some(Command::Run { scene, common }) => {
+            setups::plan_run(&scene, &common.sets).map_err(Into::into).and_then(|p| run_plans(&p, &common, false))
+        }
+        Some(Command::Compare { scenes, vary, common }) => setups::plan_compare(&scenes, &common.sets, &vary)
+            .map_err(Into::into)
+            .and_then(|p| run_plans(&p, &common, true)),
+        Some(Command::Scenes { show, sets }) => scenes(show.as_deref(), &sets),
+        Some(Command::Verify { cases, resolution, convergence, json, sets }) => {
+            let overrides = match sets.overrides() {
+                Ok(o) => o,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return e.exit_code();
+                }
+            };
             match blastwave::verify::command(
                 &cases,
                 resolution,
                 convergence,
                 json,
+                &overrides,
                 &mut std::io::stdout(),
                 &mut std::io::stderr(),
             ) {
@@ -194,10 +220,10 @@ pub fn main() -> i32 {
                 Err(e) => Err(e.into()),
             }
         }
-        Some(Command::Bench { quick, json, out }) => {
-            blastwave::bench::command(quick, json, &out, &mut std::io::stdout(), &mut std::io::stderr())
-                .map_err(Into::into)
-        }
+        Some(Command::Bench { quick, json, out, sets }) => sets.overrides().and_then(|overrides| {
+            blastwave::bench::command(quick, json, &out, &overrides, &mut std::io::stdout(), &mut std::io::stderr())
+        })
+        .map_err(Into::into),
         #[cfg(feature = "rerun")]
         Some(Command::Blueprint { out }) => write_blueprints(&out),
     };
@@ -223,14 +249,11 @@ fn default_common() -> Common {
     DefaultFlags::parse_from(["blastwave"]).common
 }
 
-fn scenes(show: Option<&str>) -> anyhow::Result<()> {
+fn scenes(show: Option<&str>, sets: &SetFlags) -> anyhow::Result<()> {
     match show {
-        Some(name) => {
-            let scene = presets::preset(name).ok_or_else(|| {
-                let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.0).collect();
-                Error::input(format!("unknown preset '{name}' (presets: {})", names.join(", ")))
-            })?;
-            print!("{}", scene.to_toml());
+        Some(name) => print!("{}", setups::show(name, sets)?),
+        None if !sets.set.is_empty() => {
+            return Err(Error::input("--set needs --show NAME: it changes the scene printed").into());
         }
         None => {
             for (name, what) in presets::PRESETS {
@@ -243,9 +266,10 @@ fn scenes(show: Option<&str>) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Loads a scene and applies the command-line overrides; validation errors exit with 2.
-fn resolve_scene(name: &str, c: &Common) -> anyhow::Result<Scene> {
-    let mut scene = presets::load(name)?;
+/// Loads a scene with its `--set` overrides and applies the other flags; validation errors exit
+/// with 2.
+fn resolve_scene(plan: &Planned, c: &Common) -> anyhow::Result<Scene> {
+    let mut scene = plan.resolve()?;
     if let Some(t) = c.t_end {
         if !(t.is_finite() && t > 0.0) {
             return Err(Error::input(format!("--t-end must be positive and finite (got {t})")).into());
@@ -283,10 +307,15 @@ fn snapshot_path(base: &Path, scene: &str, n: usize) -> PathBuf {
     }
     let stem = base.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let ext = base.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
-    base.with_file_name(format!("{stem}-{scene}{ext}"))
+    base.with_file_name(format!("{stem}-{}{ext}", setups::file_component(scene)))
 }
 
-fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()> {
+/// Runs one scene (a preset or file) as it is.
+fn run_scenes(name: &str, c: &Common, compare: bool) -> anyhow::Result<()> {
+    run_plans(&setups::plan_run(name, &c.sets)?, c, compare)
+}
+
+fn run_plans(plans: &[Planned], c: &Common, compare: bool) -> anyhow::Result<()> {
     if c.log_every == 0 {
         return Err(Error::input("--log-every must be at least 1").into());
     }
@@ -298,8 +327,8 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         return Err(Error::input(format!("--map-size must be 1 to {max_pixels} pixels (got {})", c.map_size)).into());
     }
     let mut scenes = Vec::new();
-    for name in names {
-        let mut s = resolve_scene(name, c)?;
+    for plan in plans {
+        let mut s = resolve_scene(plan, c)?;
         // the same scene twice in a comparison gets distinct entity paths
         let base = s.name.clone();
         let mut k = 2;
@@ -318,11 +347,8 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
     let opts = RunOptions { neighbours: c.neighbours, max_steps: c.max_steps, ..Default::default() };
     let output = Output::open(&scenes, c, compare)?;
 
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = c.threads {
-        pool = pool.num_threads(t);
-    }
-    let pool = pool.build().context("cannot start the worker threads")?;
+    // one pool a scene, the threads split between them: each scene's CPU time is its pool's
+    let pools = scenes.iter().map(|_| ScenePool::new(c.threads, scenes.len())).collect::<anyhow::Result<Vec<_>>>()?;
 
     let show_progress = !c.quiet && std::io::stderr().is_terminal();
     let multi = MultiProgress::with_draw_target(if show_progress {
@@ -331,7 +357,7 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         ProgressDrawTarget::hidden()
     });
     let started = Instant::now();
-    // Each scene runs on its own OS thread, which hands its work to the pool with `install` and
+    // Each scene runs on its own OS thread, which hands its work to its pool with `install` and
     // waits outside it: no pool worker ever blocks, so `--threads N` means N computing workers
     // (wrapping the scope itself in `install` parked one worker in `join`, computing with N - 1
     // and hanging with one thread).
@@ -339,15 +365,17 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         let handles: Vec<_> = scenes
             .iter()
             .zip(snapshots)
+            .zip(&pools)
             .enumerate()
-            .map(|(k, (scene, snap))| {
+            .map(|(k, ((scene, snap), pool))| {
                 let bar = multi.add(progress_bar(scene, show_progress));
                 let logger = output.scene_logger(k, scene, c, compare);
                 let opts = opts.clone();
-                let pool = &pool;
                 scope.spawn(move || {
                     let mut logger = logger?;
-                    let summary = pool.install(|| run_one(scene, &opts, &mut logger, snap, &bar))?;
+                    let cpu0 = pool.cpu_seconds();
+                    let mut summary = pool.install(|| run_one(scene, &opts, &mut logger, snap, &bar))?;
+                    summary.cpu_s = pool.cpu_seconds() - cpu0;
                     Ok((logger, summary))
                 })
             })
@@ -371,7 +399,12 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         .collect();
     output.finish();
     let mut first_err = None;
-    for r in results {
+    let mut table = Vec::new();
+    for (r, scene) in results.into_iter().zip(&scenes) {
+        table.push(match &r {
+            Ok(s) => Ok(s.row()),
+            Err(e) => Err((scene.name.clone(), format!("{e:#}"))),
+        });
         match r {
             Ok(s) => {
                 if !c.quiet {
@@ -391,6 +424,9 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         }
     }
     output.report();
+    if compare {
+        println!("{}", setups::summary_table(&table));
+    }
     match first_err {
         Some(e) => Err(e),
         None => Ok(()),
@@ -426,9 +462,28 @@ struct Summary {
     snapshot: Option<PathBuf>,
     /// The final state.
     last: Frame,
+    /// CPU seconds of the scene's worker pool.
+    cpu_s: f64,
 }
 
 impl Summary {
+    /// The scene's row of a comparison's summary table.
+    fn row(&self) -> setups::Row {
+        let radius = match self.shock {
+            Some((measured, _)) => ("shock", measured),
+            None => ("front", Some(self.front_radius)),
+        };
+        setups::Row {
+            name: self.name.clone(),
+            particles: self.particles,
+            steps: self.steps,
+            time: self.time,
+            radius,
+            energy_rel: self.energy_rel,
+            cpu_s: self.cpu_s,
+        }
+    }
+
     /// The line printed at the end of the run: the size of the run, the energy change (with a
     /// note for a barotropic gas), the shock radius of a blast or the front radius of a cloud,
     /// and the L1 density error where exact.
@@ -493,6 +548,7 @@ fn run_one(
         l1_density: exact.as_deref().and_then(|e| blastwave::reference::l1_density(e, &last)),
         snapshot: snap_path,
         last,
+        cpu_s: 0.0,
     })
 }
 

@@ -2,6 +2,7 @@
 //! arguments, prints, and turns errors into exit codes.
 
 mod cli;
+mod setups;
 
 fn main() {
     std::process::exit(cli::main());

@@ -24,7 +24,7 @@ fn test_particles(case: &str) -> u64 {
 fn every_case_passes_its_bounds_at_test_resolution() {
     let mut failed = Vec::new();
     for case in CASES {
-        let o = verify::run_case(case, Some(test_particles(case.name)), &RunOptions::default());
+        let o = verify::run_case(case, Some(test_particles(case.name)), &[], &RunOptions::default());
         eprintln!("{}", verify::table_row(&o));
         assert!(o.particles > 0, "{}: did not run: {:?}", case.name, o.reason);
         if !o.pass {
@@ -37,7 +37,7 @@ fn every_case_passes_its_bounds_at_test_resolution() {
 #[test]
 fn observed_orders_of_the_1d_gas_ball_are_positive() {
     let case = verify::case("gas-ball-1d").expect("case");
-    let runs = verify::convergence(case, Some(400), &RunOptions::default());
+    let runs = verify::convergence(case, Some(400), &[], &RunOptions::default());
     assert_eq!(runs.len(), verify::CONVERGENCE_LEVELS);
     let o = verify::observed_orders(case.dim, &runs);
     // measured: L1 rho +0.25, L1 v +0.86 (the velocity converges, the density barely: its error
@@ -109,7 +109,7 @@ fn work_precision_csv_and_plot() {
     let case = verify::case("gas-ball-1d").expect("case");
     let counts = bench::resolutions(case, true);
     assert!(counts.len() >= 3, "{counts:?}");
-    let rows = bench::run_all(&[case], true, |_| {});
+    let rows = bench::run_all(&[case], true, &[], |_| {});
     // at least three resolutions for each of at least two variants
     let variants: std::collections::BTreeSet<&str> = rows.iter().map(|r| r.variant.as_str()).collect();
     assert!(variants.len() >= 2, "{variants:?}");

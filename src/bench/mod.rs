@@ -29,6 +29,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use crate::error::{Error, Result};
+use crate::scene::overrides::{self, Override};
 use crate::verify::{self, CASES, Case};
 
 pub mod plot;
@@ -98,15 +99,20 @@ pub fn summary_text(rows: &[Row]) -> String {
 
 /// `blastwave bench`: runs everything, writes `work-precision.csv`, the plot and
 /// `neighbour-search.csv` into `dir`, and prints the summary and the original study's table (or
-/// with `json` the rows as JSON lines); progress goes to `log`.
+/// with `json` the rows as JSON lines); progress goes to `log`. `overrides` (`--set`) change every
+/// case's preset before its variants (refused with exit 2 before anything runs if one does not
+/// apply); the files keep their columns.
 pub fn command(
     quick: bool,
     json: bool,
     dir: &Path,
+    overrides: &[Override],
     out: &mut dyn std::io::Write,
     log: &mut dyn std::io::Write,
 ) -> Result<()> {
     let io = |e: std::io::Error| Error::Io { context: "writing the benchmark output".into(), source: e };
+    let cases: Vec<&Case> = CASES.iter().collect();
+    verify::check_overrides(&cases, overrides)?;
     std::fs::create_dir_all(dir)
         .map_err(|e| Error::input(format!("--out {}: cannot create the directory: {e}", dir.display())))?;
     let csv = dir.join("work-precision.csv");
@@ -115,9 +121,11 @@ pub fn command(
     plot::register_font()?;
     let machine = machine_description();
     writeln!(log, "bench ({}) on {machine}", if quick { "quick" } else { "full" }).map_err(io)?;
+    if !overrides.is_empty() {
+        writeln!(log, "with --set {} on every case's preset", overrides::list(overrides)).map_err(io)?;
+    }
     let started = Instant::now();
-    let cases: Vec<&Case> = CASES.iter().collect();
-    let rows = run_all(&cases, quick, |r| {
+    let rows = run_all(&cases, quick, overrides, |r| {
         let f = |x: Option<f64>| x.map(|v| format!("{v:.2e}")).unwrap_or_else(|| "-".into());
         let _ = writeln!(
             log,

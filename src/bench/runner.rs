@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use super::variants::VARIANTS;
 use crate::error::{Error, Result};
+use crate::scene::overrides::Override;
 use crate::solver::RunOptions;
 use crate::verify::{self, Case, Outcome};
 
@@ -130,15 +131,17 @@ impl Row {
     }
 }
 
-/// Runs every case in every variant at every resolution of [`resolutions`]; `progress` is told
-/// about each row as it is done.
-pub fn run_all(cases: &[&Case], quick: bool, mut progress: impl FnMut(&Row)) -> Vec<Row> {
+/// Runs every case in every variant at every resolution of [`resolutions`], each case's preset
+/// first changed by `overrides` (`--set`; the variant then changes it further); `progress` is
+/// told about each row as it is done.
+pub fn run_all(cases: &[&Case], quick: bool, overrides: &[Override], mut progress: impl FnMut(&Row)) -> Vec<Row> {
     let mut rows = Vec::new();
     for case in cases {
         let counts = resolutions(case, quick);
         if counts.is_empty() {
             // the preset is missing: one row that says so
-            let row = Row::from_outcome(&verify::run_case(case, None, &RunOptions::default()), VARIANTS[0].name);
+            let row =
+                Row::from_outcome(&verify::run_case(case, None, overrides, &RunOptions::default()), VARIANTS[0].name);
             progress(&row);
             rows.push(row);
             continue;
@@ -146,12 +149,12 @@ pub fn run_all(cases: &[&Case], quick: bool, mut progress: impl FnMut(&Row)) -> 
         for n in counts {
             for v in VARIANTS {
                 let mut opts = RunOptions::default();
-                let mut scene = match case.scene(Some(n)) {
+                let mut scene = match case.scene_with(Some(n), overrides) {
                     Ok(s) => s,
                     Err(why) => {
                         let row = Row {
                             error: Some(why),
-                            ..Row::from_outcome(&verify::run_case(case, Some(n), &opts), v.name)
+                            ..Row::from_outcome(&verify::run_case(case, Some(n), overrides, &opts), v.name)
                         };
                         progress(&row);
                         rows.push(row);

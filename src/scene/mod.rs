@@ -3,7 +3,9 @@
 //! [`Scene::validate`] refuses bad values with a message naming the field.
 
 pub mod generate;
+pub mod overrides;
 pub mod presets;
+pub mod sweep;
 
 use serde::{Deserialize, Serialize};
 

@@ -2,6 +2,7 @@
 //! the preset resolution and how they scale to other resolutions.
 
 use crate::error::{Error, Result};
+use crate::scene::overrides::{self, Override};
 use crate::scene::{Scene, presets};
 
 /// How a case measures its front (shock) radius.
@@ -174,7 +175,14 @@ impl Case {
     /// The case's preset, rescaled to about `particles` if given. `Err` says why it cannot run
     /// (the preset does not exist yet, or the count is refused).
     pub fn scene(&self, particles: Option<u64>) -> std::result::Result<Scene, String> {
-        let scene = presets::preset(self.name).ok_or_else(|| format!("preset `{}` not available yet", self.name))?;
+        self.scene_with(particles, &[])
+    }
+
+    /// The case's preset with `overrides` applied (`--set`), then rescaled to about `particles`
+    /// if given (so `--resolution` wins over an override of the layout).
+    pub fn scene_with(&self, particles: Option<u64>, overrides: &[Override]) -> std::result::Result<Scene, String> {
+        let preset = presets::preset(self.name).ok_or_else(|| format!("preset `{}` not available yet", self.name))?;
+        let scene = overrides::apply(&preset, overrides).map_err(|e| e.to_string())?;
         match particles {
             Some(n) => scene.with_particles(n).map_err(|e| e.to_string()),
             None => Ok(scene),
@@ -200,6 +208,20 @@ impl Case {
             energy_rel_err: b.energy_rel_err.map(|x| x * f(o.energy_rel_err)),
         }
     }
+}
+
+/// Checks that `overrides` apply to the preset of every case in `cases`: an input error (exit 2)
+/// naming the case otherwise, before anything runs.
+pub fn check_overrides(cases: &[&Case], overrides: &[Override]) -> Result<()> {
+    if overrides.is_empty() {
+        return Ok(());
+    }
+    for c in cases {
+        if let Some(preset) = presets::preset(c.name) {
+            overrides::apply(&preset, overrides).map_err(|e| Error::input(format!("case {}: {e}", c.name)))?;
+        }
+    }
+    Ok(())
 }
 
 /// Resolves case names (empty: every case); an unknown name is an input error.

@@ -34,7 +34,7 @@ pub mod metrics;
 pub mod report;
 pub mod runner;
 
-pub use cases::{CASES, Case, case, select};
+pub use cases::{CASES, Case, case, check_overrides, select};
 pub use metrics::{Metrics, ObservedOrders, observed_order};
 pub use report::{command, table_row};
 pub use runner::{

@@ -3,10 +3,11 @@
 
 use serde::Serialize;
 
-use super::cases::select;
+use super::cases::{check_overrides, select};
 use super::metrics::{MOMENTUM_REL_BOUND, ObservedOrders};
 use super::runner::{Outcome, convergence, observed_orders, run_case};
 use crate::error::{Error, Result};
+use crate::scene::overrides::{self, Override};
 use crate::solver::RunOptions;
 
 /// One line of `blastwave verify --json` (DESIGN 10: exactly these keys).
@@ -127,12 +128,15 @@ pub fn orders_row(case: &str, o: &ObservedOrders) -> String {
 /// `blastwave verify`: runs the named cases (all if none) at `resolution` particles (default: the
 /// presets'), or each at [`super::CONVERGENCE_LEVELS`] resolutions with `convergence`, and prints the
 /// table, or with `json` the contract's JSON lines (DESIGN 10; the convergence orders then go to
-/// `log`). Returns whether every run passed.
+/// `log`). `overrides` (`--set`) change every case's preset before it runs (refused with exit 2
+/// before anything runs if one does not apply); the output is the same, a note on `log` says
+/// what was changed. Returns whether every run passed.
 pub fn command(
     names: &[String],
     resolution: Option<u64>,
     study: bool,
     json: bool,
+    overrides: &[Override],
     out: &mut dyn std::io::Write,
     log: &mut dyn std::io::Write,
 ) -> Result<bool> {
@@ -140,7 +144,11 @@ pub fn command(
         return Err(Error::input("--resolution must be at least 1"));
     }
     let cases = select(names)?;
+    check_overrides(&cases, overrides)?;
     let io = |e: std::io::Error| Error::Io { context: "writing the verification table".into(), source: e };
+    if !overrides.is_empty() {
+        writeln!(log, "verify with --set {} (bounds as for the presets)", overrides::list(overrides)).map_err(io)?;
+    }
     if !json {
         writeln!(out, "{}", table_header()).map_err(io)?;
     }
@@ -148,7 +156,11 @@ pub fn command(
     let mut all_pass = true;
     let mut summary = Vec::new();
     for case in cases {
-        let runs = if study { convergence(case, resolution, &opts) } else { vec![run_case(case, resolution, &opts)] };
+        let runs = if study {
+            convergence(case, resolution, overrides, &opts)
+        } else {
+            vec![run_case(case, resolution, overrides, &opts)]
+        };
         for o in &runs {
             all_pass &= o.pass;
             if json {

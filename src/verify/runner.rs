@@ -8,6 +8,7 @@ use super::metrics::{self, Metrics, ObservedOrders, observed_order};
 use crate::cputime::process_cpu_seconds;
 use crate::driver;
 use crate::scene::Scene;
+use crate::scene::overrides::Override;
 use crate::solver::{RunOptions, build};
 
 /// Resolutions run by `--convergence`: the finest and this many coarser ones.
@@ -123,9 +124,10 @@ pub fn run_scene(case: &Case, scene: &Scene, opts: &RunOptions) -> Outcome {
     }
 }
 
-/// Runs `case` at about `particles` (default: the preset's resolution).
-pub fn run_case(case: &Case, particles: Option<u64>, opts: &RunOptions) -> Outcome {
-    match case.scene(particles) {
+/// Runs `case` at about `particles` (default: the preset's resolution), its preset changed by
+/// `overrides` (`--set`).
+pub fn run_case(case: &Case, particles: Option<u64>, overrides: &[Override], opts: &RunOptions) -> Outcome {
+    match case.scene_with(particles, overrides) {
         Ok(scene) => run_scene(case, &scene, opts),
         Err(why) => Outcome::not_run(case, 0.0, why),
     }
@@ -141,13 +143,17 @@ pub fn convergence_counts(dim: usize, finest: f64, levels: usize) -> Vec<u64> {
 }
 
 /// Runs the convergence study of `case`: [`CONVERGENCE_LEVELS`] resolutions, the finest at about
-/// `finest` particles (default: the preset's resolution). Coarsest first.
-pub fn convergence(case: &Case, finest: Option<u64>, opts: &RunOptions) -> Vec<Outcome> {
+/// `finest` particles (default: the preset's resolution), the preset changed by `overrides`.
+/// Coarsest first.
+pub fn convergence(case: &Case, finest: Option<u64>, overrides: &[Override], opts: &RunOptions) -> Vec<Outcome> {
     let Some(n_ref) = case.reference_particles() else {
-        return vec![run_case(case, finest, opts)];
+        return vec![run_case(case, finest, overrides, opts)];
     };
     let top = finest.map(|n| n as f64).unwrap_or(n_ref);
-    convergence_counts(case.dim, top, CONVERGENCE_LEVELS).into_iter().map(|n| run_case(case, Some(n), opts)).collect()
+    convergence_counts(case.dim, top, CONVERGENCE_LEVELS)
+        .into_iter()
+        .map(|n| run_case(case, Some(n), overrides, opts))
+        .collect()
 }
 
 /// The observed orders of `runs` (one case, several resolutions).
