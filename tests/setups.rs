@@ -1,0 +1,183 @@
+//! Setups without files through the command line (issue 13): `--set KEY=VALUE` on every command
+//! that runs scenes, `compare --vary` sweeps and `SCENE@KEY=VALUE`, refusals with exit 2 naming the
+//! key, and the round trip `scenes --show X --set k=v` -> file -> run, bitwise.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn blastwave(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_blastwave")).args(args).env("CI", "1").output().expect("run blastwave")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("blastwave-setups-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp dir");
+    dir.join(name)
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Asserts exit code 2, one error line, naming every one of `needles`.
+fn refused(args: &[&str], needles: &[&str]) {
+    let o = blastwave(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
+    assert_eq!(lines.len(), 1, "{args:?}: one error line: {err}");
+    for n in needles {
+        assert!(lines[0].contains(n), "{args:?}: expected '{n}' in: {err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+/// A short headless run of `args` (a few steps of a small cloud).
+fn short(args: &[&str]) -> Output {
+    let mut all: Vec<&str> = args.to_vec();
+    all.extend(["--headless", "--quiet", "--particles", "300", "--max-steps", "4", "--threads", "2"]);
+    blastwave(&all)
+}
+
+#[test]
+fn scenes_show_prints_every_issue_example_resolved() {
+    let o = blastwave(&[
+        "scenes",
+        "--show",
+        "asymmetric-2d",
+        "--set",
+        "t_end=2",
+        "--set",
+        "physics.hfact=1.3",
+        "--set",
+        "physics.eos.gamma=1.4",
+        "--set",
+        "region.1.density=3",
+        "--set",
+        "region.0.shape.semi_axes=[1.0,0.3]",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.starts_with("# asymmetric-2d with --set t_end=2, physics.hfact=1.3"), "{text}");
+    let scene = blastwave::scene::Scene::from_toml(&text, "shown").expect("the printed scene parses");
+    let preset = blastwave::scene::presets::load("asymmetric-2d").expect("preset");
+    assert_eq!((scene.t_end, scene.physics.hfact, scene.regions[1].density), (2.0, Some(1.3), 3.0));
+    assert_ne!(scene.physics.eos, preset.physics.eos);
+    assert_eq!(
+        scene.regions[0].shape,
+        blastwave::scene::Shape::Ellipsoid { center: vec![0.0, 0.0], semi_axes: vec![1.0, 0.3] }
+    );
+    assert_eq!(scene.name, "asymmetric-2d");
+    // without --set: the preset exactly as before
+    let plain = stdout(&blastwave(&["scenes", "--show", "asymmetric-2d"]));
+    assert_eq!(blastwave::scene::Scene::from_toml(&plain, "plain").expect("parses"), preset);
+}
+
+#[test]
+fn bad_overrides_exit_2_naming_the_key() {
+    // wrong type
+    refused(&["run", "asymmetric-2d", "--headless", "--set", "physics.hfact=abc"], &["physics.hfact=abc", "string"]);
+    refused(&["run", "asymmetric-2d", "--headless", "--set", "seed=1.5"], &["seed=1.5"]);
+    // out of range: the scene file's own check, with the key in front
+    refused(
+        &["run", "asymmetric-2d", "--headless", "--set", "region.1.density=-3"],
+        &["--set region.1.density=-3", "region[1].density must be positive"],
+    );
+    refused(&["run", "asymmetric-2d", "--headless", "--set", "physics.eos.gamma=0.5"], &["physics.eos.gamma=0.5"]);
+    // unknown key: the closest one suggested
+    refused(
+        &["run", "asymmetric-2d", "--headless", "--set", "physcs.hfact=1.3"],
+        &["physcs.hfact", "did you mean 'physics.hfact'"],
+    );
+    refused(&["run", "asymmetric-2d", "--headless", "--set", "nokey"], &["--set nokey", "KEY=VALUE"]);
+    // every command that takes --set refuses the same way, before anything runs
+    refused(&["compare", "square-2d", "asymmetric-2d", "--headless", "--set", "t_end=-1"], &["t_end=-1", "t_end"]);
+    refused(&["compare", "asymmetric-2d@region.1.densty=3", "square-2d", "--headless"], &["did you mean 'region.1.density'"]);
+    refused(&["compare", "asymmetric-2d", "--vary", "region.1.density=2,-4", "--headless"], &["region.1.density=-4"]);
+    refused(&["verify", "gas-ball-1d", "--set", "physics.hfatc=1.3"], &["did you mean 'physics.hfact'"]);
+    refused(&["bench", "--quick", "--set", "t_end=0", "--out", tmp("bench-bad").to_str().expect("path")], &["t_end=0"]);
+    refused(&["scenes", "--show", "sedov-2d", "--set", "physics.eos.gamma=1"], &["physics.eos.gamma=1"]);
+    refused(&["scenes", "--set", "t_end=1"], &["--show"]);
+    // more than eight scenes, or a single one
+    refused(&["compare", "asymmetric-2d", "--vary", "region.1.density=1,2,3", "--vary", "seed=1,2,3"], &["9 scenes"]);
+    refused(&["compare", "asymmetric-2d", "--headless"], &["at least two scenes"]);
+}
+
+#[test]
+fn a_shown_variation_runs_bitwise_like_its_overrides() {
+    let sets = ["--set", "region.1.density=3", "--set", "region.0.shape.semi_axes=[1.0,0.4]"];
+    let mut show = vec!["scenes", "--show", "asymmetric-2d"];
+    show.extend(sets);
+    let o = blastwave(&show);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let file = tmp("knot3.toml");
+    std::fs::write(&file, o.stdout).expect("write scene");
+    let (a, b) = (tmp("from-file.csv"), tmp("from-set.csv"));
+    let o = short(&["run", file.to_str().expect("path"), "--snapshot", a.to_str().expect("path")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut with_set = vec!["run", "asymmetric-2d", "--snapshot", b.to_str().expect("path")];
+    with_set.extend(sets);
+    let o = short(&with_set);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (a, b) = (std::fs::read(&a).expect("snapshot"), std::fs::read(&b).expect("snapshot"));
+    assert!(a.len() > 1000);
+    assert!(a == b, "the snapshots differ");
+    // and the override changed the run: the preset's own snapshot is another
+    let c = tmp("preset.csv");
+    assert!(short(&["run", "asymmetric-2d", "--snapshot", c.to_str().expect("path")]).status.success());
+    assert!(std::fs::read(&c).expect("snapshot") != a);
+}
+
+#[test]
+fn compare_vary_runs_one_scene_per_value_with_a_summary_table() {
+    let o = short(&["compare", "asymmetric-2d", "--vary", "region.1.density=2,4,8"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let header = out.lines().position(|l| l.starts_with("scene ")).expect("table header");
+    let rows: Vec<&str> = out.lines().skip(header + 1).take(3).collect();
+    for (row, d) in rows.iter().zip(["2", "4", "8"]) {
+        assert!(row.starts_with(&format!("asymmetric-2d[region.1.density={d}]")), "{out}");
+        assert!(row.contains("front "), "{row}");
+        // steps: the fourth column from the name
+        let cols: Vec<&str> = row.split_whitespace().collect();
+        assert_eq!(cols[2], "4", "{row}");
+    }
+    // the same lattice, so the same particle count, but a heavier knot: another run
+    let cols = |r: &str| r.split_whitespace().map(str::to_string).collect::<Vec<_>>();
+    assert_eq!(cols(rows[0])[1], cols(rows[2])[1]);
+    assert_ne!(cols(rows[0])[4..], cols(rows[2])[4..], "{out}");
+}
+
+#[test]
+fn compare_applies_set_to_every_scene_and_at_to_its_own() {
+    let base = tmp("cmp.csv");
+    let o = short(&[
+        "compare",
+        "square-2d",
+        "square-2d@seed=7",
+        "--set",
+        "t_end=0.5",
+        "--snapshot",
+        base.to_str().expect("path"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.lines().any(|l| l.starts_with("square-2d[seed=7] ")), "{out}");
+    let a = std::fs::read_to_string(tmp("cmp-square-2d.csv")).expect("first snapshot");
+    let b = std::fs::read_to_string(tmp("cmp-square-2d[seed=7].csv")).expect("second snapshot");
+    assert!(a.starts_with("# scene=square-2d dim=2") && b.starts_with("# scene=square-2d[seed=7] dim=2"));
+    // a different seed: different random positions
+    assert_ne!(a.lines().nth(2), b.lines().nth(2));
+}
+
+#[test]
+fn verify_takes_set() {
+    let o = blastwave(&["verify", "gas-ball-1d", "--resolution", "100", "--set", "physics.hfact=1.3"]);
+    let err = stderr(&o);
+    assert!(err.contains("verify with --set physics.hfact=1.3"), "{err}");
+    assert!(stdout(&o).contains("gas-ball-1d"), "{}", stdout(&o));
+}
