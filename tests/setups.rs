@@ -181,3 +181,93 @@ fn verify_takes_set() {
     assert!(err.contains("verify with --set physics.hfact=1.3"), "{err}");
     assert!(stdout(&o).contains("gas-ball-1d"), "{}", stdout(&o));
 }
+
+#[test]
+fn set_switches_a_scene_to_individual_timesteps() {
+    use blastwave::physics::Stepping;
+    let show = |sets: &[&str]| {
+        let mut args = vec!["scenes", "--show", "sedov-2d"];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        let o = blastwave(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = stdout(&o);
+        (blastwave::scene::Scene::from_toml(&text, "shown").expect("the printed scene parses"), text)
+    };
+    // the presets step globally and print no [physics.stepping]; the override adds the table
+    let (scene, text) = show(&["physics.stepping.kind=individual"]);
+    assert_eq!(scene.physics.stepping, Stepping::Individual { dt_max: None });
+    assert!(text.contains("[physics.stepping]") && text.contains("kind = \"individual\""), "{text}");
+    let (scene, _) = show(&["physics.stepping.kind=individual", "physics.stepping.dt_max=0.01"]);
+    assert_eq!(scene.physics.stepping, Stepping::Individual { dt_max: Some(0.01) });
+    let (scene, _) = show(&["physics.stepping={ kind = \"individual\", dt_max = 0.02 }"]);
+    assert_eq!(scene.physics.stepping, Stepping::Individual { dt_max: Some(0.02) });
+
+    // it runs, and not as the global step does
+    let (a, b) = (tmp("individual.csv"), tmp("global.csv"));
+    let o = short(&["run", "sedov-2d", "--set", "physics.stepping.kind=individual", "--snapshot", a.to_str().expect("p")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = short(&["run", "sedov-2d", "--snapshot", b.to_str().expect("p")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (a, b) = (std::fs::read(&a).expect("snapshot"), std::fs::read(&b).expect("snapshot"));
+    assert!(a.len() > 1000 && a != b);
+
+    // refused, naming the key, where it cannot work: the seed presets use the original leapfrog
+    refused(
+        &["run", "asymmetric-2d", "--headless", "--set", "physics.stepping.kind=individual"],
+        &["--set physics.stepping.kind=individual", "kdk"],
+    );
+    refused(
+        &["run", "sedov-2d", "--headless", "--set", "physics.stepping.kind=individual", "--set", "physics.stepping.dt_max=-1"],
+        &["--set physics.stepping.dt_max=-1", "dt_max must be positive"],
+    );
+    refused(&["run", "sedov-2d", "--headless", "--set", "physics.stepping.kind=block"], &["physics.stepping.kind=block"]);
+
+    // and a sweep over it
+    let o = short(&["compare", "sedov-2d", "--vary", "physics.stepping.kind=global,individual"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    for name in ["sedov-2d[physics.stepping.kind=global] ", "sedov-2d[physics.stepping.kind=individual] "] {
+        assert!(out.lines().any(|l| l.starts_with(name)), "{out}");
+    }
+}
+
+/// The acceptance example: `compare asymmetric-2d --vary region.1.density=2,4,8 --save sweep.rrd`
+/// makes one recording with the three scenes, each with its particles at every step and its
+/// resolved config, and one blueprint laying them side by side.
+#[cfg(feature = "rerun")]
+#[test]
+fn a_vary_sweep_makes_one_recording_with_every_scene() {
+    use rerun::external::re_log_types::EntityPathPart;
+    let rrd = tmp("sweep.rrd");
+    let o = blastwave(&[
+        "compare",
+        "asymmetric-2d",
+        "--vary",
+        "region.1.density=2,4,8",
+        "--particles",
+        "300",
+        "--max-steps",
+        "4",
+        "--threads",
+        "2",
+        "--quiet",
+        "--save",
+        rrd.to_str().expect("p"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = blastwave::record::decode::summarize(&rrd).expect("decodable recording");
+    assert!(s.blueprint_stores >= 1, "a blueprint is sent with the recording");
+    let roots: std::collections::BTreeSet<String> =
+        s.entities.keys().filter_map(|e| e.strip_suffix("/particles")).map(str::to_string).collect();
+    let expect: std::collections::BTreeSet<String> = ["2", "4", "8"]
+        .iter()
+        .map(|d| format!("/{}", EntityPathPart::new(format!("asymmetric-2d[region.1.density={d}]")).escaped_string()))
+        .collect();
+    assert_eq!(roots, expect);
+    for root in &expect {
+        assert_eq!(s.steps(&format!("{root}/particles")), 5, "{root}: logged at every step");
+        assert!(s.static_entities.contains(&format!("{root}/config")), "{root}: static config");
+    }
+}
