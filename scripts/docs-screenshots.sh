@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates the screenshots under docs/shots/ from the real viewer (see scripts/screenshot.sh):
-# for each scene (and the comparison of two asymmetric clouds) a recording that ends at the
+# for each scene (and the comparisons of asymmetric clouds, one a --vary sweep) a recording that ends at the
 # first step, at half the end time and at the end, each shown as the viewer opens it (following
 # the newest data, so at that step), reduced to 256 colours to keep the files small.
 #
@@ -28,6 +28,7 @@ runs=(
     "compare-asymmetric|compare asymmetric-2d $here/docs/scenes/asymmetric-2d-heavy-knot.toml|1.2|first middle last"
     "sod-1d|run sod-1d|0.2|last"
     "compare-square-asymmetric|compare square-2d asymmetric-2d|1.2|last"
+    "sweep-knot-density|compare asymmetric-2d --vary region.1.density=2,4,8|1.2|last"
 )
 only=${SHOTS_ONLY:-}
 for entry in "${runs[@]}"; do
