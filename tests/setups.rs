@@ -160,13 +160,17 @@ fn compare_applies_set_to_every_scene_and_at_to_its_own() {
         "square-2d",
         "square-2d@seed=7",
         "--set",
-        "t_end=0.5",
+        "t_end=0.004",
         "--snapshot",
         base.to_str().expect("path"),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
-    assert!(out.lines().any(|l| l.starts_with("square-2d[seed=7] ")), "{out}");
+    // both end at the shared t_end (without it, 4 steps reach t = 0.0047 and 0.0119)
+    for name in ["square-2d ", "square-2d[seed=7] "] {
+        let row = out.lines().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("{name}: {out}"));
+        assert_eq!(row.split_whitespace().nth(3), Some("0.0040"), "{row}");
+    }
     let a = std::fs::read_to_string(tmp("cmp-square-2d.csv")).expect("first snapshot");
     let b = std::fs::read_to_string(tmp("cmp-square-2d[seed=7].csv")).expect("second snapshot");
     assert!(a.starts_with("# scene=square-2d dim=2") && b.starts_with("# scene=square-2d[seed=7] dim=2"));
@@ -270,4 +274,34 @@ fn a_vary_sweep_makes_one_recording_with_every_scene() {
         assert_eq!(s.steps(&format!("{root}/particles")), 5, "{root}: logged at every step");
         assert!(s.static_entities.contains(&format!("{root}/config")), "{root}: static config");
     }
+    // each scene's config is its resolved scene: the knot's density is the sweep's value
+    let configs = config_texts(&rrd);
+    for (root, d) in expect.iter().zip(["2", "4", "8"]) {
+        let text = configs.get(&format!("{root}/config")).unwrap_or_else(|| panic!("{root}: no config in {configs:?}"));
+        let scene = blastwave::scene::Scene::from_toml(text, "config").expect("the config parses");
+        assert_eq!(scene.regions[1].density.to_string(), d, "{text}");
+    }
+}
+
+/// The text of every `/<scene>/config` document in a recording, by entity path.
+#[cfg(feature = "rerun")]
+fn config_texts(rrd: &std::path::Path) -> std::collections::BTreeMap<String, String> {
+    use rerun::external::arrow::array::{Array as _, AsArray as _};
+    use rerun::external::re_log_types::LogMsg;
+    let mut out = std::collections::BTreeMap::new();
+    for msg in blastwave::record::decode::read_messages(rrd).expect("decodable recording") {
+        let LogMsg::ArrowMsg(_, arrow) = &msg else { continue };
+        let chunk = rerun::log::Chunk::from_arrow_msg(arrow).expect("a chunk");
+        let entity = chunk.entity_path().to_string();
+        if !entity.ends_with("/config") {
+            continue;
+        }
+        for column in chunk.components().0.values() {
+            if column.descriptor.component.as_str().ends_with(":text") && !column.list_array.is_empty() {
+                let texts = column.list_array.values().as_string::<i32>().clone();
+                out.insert(entity.clone(), texts.value(0).to_string());
+            }
+        }
+    }
+    out
 }
