@@ -15,8 +15,8 @@ use blastwave::interrupt;
 use blastwave::neighbours::NeighbourMethod;
 use blastwave::outputs::{self, Output as OutputFile};
 use blastwave::progress::{self, Progress};
-use blastwave::scene::{Scene, presets};
 use blastwave::scene::sweep::Planned;
+use blastwave::scene::{Scene, presets};
 use blastwave::snapshot;
 use blastwave::solver::{RunOptions, Sim, build};
 
@@ -246,10 +246,12 @@ fn run_command() -> i32 {
                 Err(e) => Err(e.into()),
             }
         }
-        Some(Command::Bench { quick, json, out, sets }) => sets.overrides().and_then(|overrides| {
-            blastwave::bench::command(quick, json, &out, &overrides, &mut std::io::stdout(), &mut std::io::stderr())
-        })
-        .map_err(Into::into),
+        Some(Command::Bench { quick, json, out, sets }) => sets
+            .overrides()
+            .and_then(|overrides| {
+                blastwave::bench::command(quick, json, &out, &overrides, &mut std::io::stdout(), &mut std::io::stderr())
+            })
+            .map_err(Into::into),
         #[cfg(feature = "rerun")]
         Some(Command::Blueprint { out }) => write_blueprints(&out),
     };
@@ -475,10 +477,15 @@ fn run_plans(plans: &[Planned], c: &Common, compare: bool) -> anyhow::Result<()>
                     let run = || pool.install(|| run_one(scene, sim, c.max_steps, &mut logger, snap, &bar, panic_at));
                     // a panic (a bug) ends this scene with one error line; the others go on and
                     // the recording is closed as after any failure
-                    let mut summary = std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)).unwrap_or_else(|p| {
-                        bar.finish_and_clear();
-                        Err(anyhow::anyhow!("internal error in scene '{}': {}", scene.name, panic_message(p.as_ref())))
-                    })?;
+                    let mut summary =
+                        std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)).unwrap_or_else(|p| {
+                            bar.finish_and_clear();
+                            Err(anyhow::anyhow!(
+                                "internal error in scene '{}': {}",
+                                scene.name,
+                                panic_message(p.as_ref())
+                            ))
+                        })?;
                     summary.cpu_s = pool.cpu_seconds() - cpu0;
                     Ok((logger, summary))
                 })

@@ -87,10 +87,8 @@ impl ScenePool {
     pub fn new(threads: Option<usize>, scenes: usize) -> anyhow::Result<ScenePool> {
         let total = threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
         let each = total.div_ceil(scenes.max(1)).max(1);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(each)
-            .build()
-            .context("cannot start the worker threads")?;
+        let pool =
+            rayon::ThreadPoolBuilder::new().num_threads(each).build().context("cannot start the worker threads")?;
         Ok(ScenePool { pool })
     }
 

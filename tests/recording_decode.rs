@@ -53,6 +53,7 @@ fn frame(dim: usize, n: usize, step: u64, with_u: bool) -> Frame {
         masses: vec![1.0 / n as f64; n],
         columns,
         diagnostics: Diagnostics { step, time: t, dt: 0.1, total: 1.0, ..Default::default() },
+        timebins: Vec::new(),
     }
 }
 

@@ -96,7 +96,10 @@ fn bad_overrides_exit_2_naming_the_key() {
     refused(&["run", "asymmetric-2d", "--headless", "--set", "nokey"], &["--set nokey", "KEY=VALUE"]);
     // every command that takes --set refuses the same way, before anything runs
     refused(&["compare", "square-2d", "asymmetric-2d", "--headless", "--set", "t_end=-1"], &["t_end=-1", "t_end"]);
-    refused(&["compare", "asymmetric-2d@region.1.densty=3", "square-2d", "--headless"], &["did you mean 'region.1.density'"]);
+    refused(
+        &["compare", "asymmetric-2d@region.1.densty=3", "square-2d", "--headless"],
+        &["did you mean 'region.1.density'"],
+    );
     refused(&["compare", "asymmetric-2d", "--vary", "region.1.density=2,-4", "--headless"], &["region.1.density=-4"]);
     refused(&["verify", "gas-ball-1d", "--set", "physics.hfatc=1.3"], &["did you mean 'physics.hfact'"]);
     refused(&["bench", "--quick", "--set", "t_end=0", "--out", tmp("bench-bad").to_str().expect("path")], &["t_end=0"]);
@@ -210,7 +213,8 @@ fn set_switches_a_scene_to_individual_timesteps() {
 
     // it runs, and not as the global step does
     let (a, b) = (tmp("individual.csv"), tmp("global.csv"));
-    let o = short(&["run", "sedov-2d", "--set", "physics.stepping.kind=individual", "--snapshot", a.to_str().expect("p")]);
+    let o =
+        short(&["run", "sedov-2d", "--set", "physics.stepping.kind=individual", "--snapshot", a.to_str().expect("p")]);
     assert!(o.status.success(), "{}", stderr(&o));
     let o = short(&["run", "sedov-2d", "--snapshot", b.to_str().expect("p")]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -223,10 +227,21 @@ fn set_switches_a_scene_to_individual_timesteps() {
         &["--set physics.stepping.kind=individual", "kdk"],
     );
     refused(
-        &["run", "sedov-2d", "--headless", "--set", "physics.stepping.kind=individual", "--set", "physics.stepping.dt_max=-1"],
+        &[
+            "run",
+            "sedov-2d",
+            "--headless",
+            "--set",
+            "physics.stepping.kind=individual",
+            "--set",
+            "physics.stepping.dt_max=-1",
+        ],
         &["--set physics.stepping.dt_max=-1", "dt_max must be positive"],
     );
-    refused(&["run", "sedov-2d", "--headless", "--set", "physics.stepping.kind=block"], &["physics.stepping.kind=block"]);
+    refused(
+        &["run", "sedov-2d", "--headless", "--set", "physics.stepping.kind=block"],
+        &["physics.stepping.kind=block"],
+    );
 
     // and a sweep over it
     let o = short(&["compare", "sedov-2d", "--vary", "physics.stepping.kind=global,individual"]);

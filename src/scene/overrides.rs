@@ -290,7 +290,8 @@ mod tests {
 
     #[test]
     fn the_issue_examples_set_their_fields() -> Result<()> {
-        let s = with("asymmetric-2d", &["t_end=2", "physics.hfact=1.3", "physics.eos.gamma=1.4", "region.1.density=3"])?;
+        let s =
+            with("asymmetric-2d", &["t_end=2", "physics.hfact=1.3", "physics.eos.gamma=1.4", "region.1.density=3"])?;
         assert_eq!((s.t_end, s.physics.hfact, s.regions[1].density), (2.0, Some(1.3), 3.0));
         assert!(matches!(s.physics.eos, crate::physics::Eos::Barotropic { gamma, k } if gamma == 1.4 && k == 0.6));
         let s = with("asymmetric-2d", &["region.0.shape.semi_axes=[1.0,0.3]"])?;

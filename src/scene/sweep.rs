@@ -32,7 +32,8 @@ impl Vary {
     /// (`region.0.shape.semi_axes=[1.0,0.4],[1.0,0.3]`).
     pub fn parse(arg: &str) -> Result<Vary> {
         let bad = |why: &str| Error::input(format!("--vary {arg}: {why}"));
-        let (key, list) = arg.split_once('=').ok_or_else(|| bad("expected KEY=V1,V2,... (e.g. region.1.density=2,4,8)"))?;
+        let (key, list) =
+            arg.split_once('=').ok_or_else(|| bad("expected KEY=V1,V2,... (e.g. region.1.density=2,4,8)"))?;
         let texts = split_top_level(list);
         if texts.iter().any(|t| t.trim().is_empty()) {
             return Err(bad("a value is empty"));
@@ -190,9 +191,14 @@ mod tests {
         let names: Vec<String> = plan.iter().map(|p| p.resolve().map(|s| s.name)).collect::<Result<_>>()?;
         assert_eq!(
             names,
-            ["asymmetric-2d[region.1.density=2]", "asymmetric-2d[region.1.density=4]", "asymmetric-2d[region.1.density=8]"]
+            [
+                "asymmetric-2d[region.1.density=2]",
+                "asymmetric-2d[region.1.density=4]",
+                "asymmetric-2d[region.1.density=8]"
+            ]
         );
-        let densities: Vec<f64> = plan.iter().map(|p| p.resolve().map(|s| s.regions[1].density)).collect::<Result<_>>()?;
+        let densities: Vec<f64> =
+            plan.iter().map(|p| p.resolve().map(|s| s.regions[1].density)).collect::<Result<_>>()?;
         assert_eq!(densities, [2.0, 4.0, 8.0]);
         Ok(())
     }
