@@ -2,9 +2,9 @@
 //! streamed live to the Rerun viewer.
 //!
 //! The physics ([`kernel`], [`physics`]) is kept apart from the machinery ([`neighbours`],
-//! [`smoothing`], [`solver`], [`record`]). A scene ([`scene::Scene`]) names its physics and
-//! scheme, and the solver runs only those terms, monomorphised over the dimension, the kernel and
-//! the scheme. ARCHITECTURE.md (at the top of the repository) is the map.
+//! [`smoothing`], [`solver`], `record` with the feature `rerun`). A scene ([`scene::Scene`])
+//! names its physics and scheme, and the solver runs only those terms, monomorphised over the
+//! dimension, the kernel and the scheme. ARCHITECTURE.md (at the top of the repository) is the map.
 //!
 //! ```no_run
 //! use blastwave::{scene::presets, solver::{build, RunOptions}};
