@@ -15,9 +15,12 @@ use blastwave::interrupt;
 use blastwave::neighbours::NeighbourMethod;
 use blastwave::outputs::{self, Output as OutputFile};
 use blastwave::progress::{self, Progress};
+use blastwave::scene::sweep::Planned;
 use blastwave::scene::{Scene, presets};
 use blastwave::snapshot;
 use blastwave::solver::{RunOptions, Sim, build};
+
+use crate::setups::{self, ScenePool, SetFlags, VaryFlags};
 
 /// Default `--map-every` (the recorder's).
 #[cfg(feature = "rerun")]
@@ -68,17 +71,22 @@ enum Command {
     },
     /// Run several scenes side by side into one recording.
     Compare {
-        /// Two or more presets or scene files.
-        #[arg(required = true, num_args = 2..)]
+        /// Presets or scene files (two or more, or one with --vary); `SCENE@KEY=VALUE` changes
+        /// that scene only.
+        #[arg(required = true, num_args = 1..)]
         scenes: Vec<String>,
+        #[command(flatten)]
+        vary: VaryFlags,
         #[command(flatten)]
         common: Common,
     },
     /// List the presets, or print one as an editable scene file.
     Scenes {
-        /// Print this preset as TOML.
+        /// Print this preset as TOML (with --set: the scene those overrides make).
         #[arg(long)]
         show: Option<String>,
+        #[command(flatten)]
+        sets: SetFlags,
     },
     /// Compare each verification case with its exact solution; exit 0 only if all pass.
     Verify {
@@ -93,6 +101,8 @@ enum Command {
         /// One JSON object a line per run (DESIGN 10).
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        sets: SetFlags,
     },
     /// Work–precision benchmark: every case at several resolutions and in each variant.
     Bench {
@@ -105,6 +115,8 @@ enum Command {
         /// Directory for work-precision.csv, the plots and neighbour-search.csv.
         #[arg(long, default_value = "bench-out")]
         out: PathBuf,
+        #[command(flatten)]
+        sets: SetFlags,
     },
     /// Write the viewer layouts (blueprints) as .rbl files.
     #[cfg(feature = "rerun")]
@@ -172,6 +184,8 @@ struct Common {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    sets: SetFlags,
 }
 
 /// Parses the command line, runs it, and returns the process exit code. A panic anywhere
@@ -201,16 +215,28 @@ fn run_command() -> i32 {
         eprintln!("warning: cannot catch Ctrl-C, SIGTERM and SIGHUP: {e}");
     }
     let result = match cli.command {
-        None => run_scenes(&[presets::DEFAULT_PRESET.to_string()], &default_common(), false),
-        Some(Command::Run { scene, common }) => run_scenes(&[scene], &common, false),
-        Some(Command::Compare { scenes, common }) => run_scenes(&scenes, &common, true),
-        Some(Command::Scenes { show }) => scenes(show.as_deref()),
-        Some(Command::Verify { cases, resolution, convergence, json }) => {
+        None => run_scenes(presets::DEFAULT_PRESET, &default_common(), false),
+        Some(Command::Run { scene, common }) => {
+            setups::plan_run(&scene, &common.sets).map_err(Into::into).and_then(|p| run_plans(&p, &common, false))
+        }
+        Some(Command::Compare { scenes, vary, common }) => setups::plan_compare(&scenes, &common.sets, &vary)
+            .map_err(Into::into)
+            .and_then(|p| run_plans(&p, &common, true)),
+        Some(Command::Scenes { show, sets }) => scenes(show.as_deref(), &sets),
+        Some(Command::Verify { cases, resolution, convergence, json, sets }) => {
+            let overrides = match sets.overrides() {
+                Ok(o) => o,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return e.exit_code();
+                }
+            };
             match blastwave::verify::command(
                 &cases,
                 resolution,
                 convergence,
                 json,
+                &overrides,
                 &mut std::io::stdout(),
                 &mut std::io::stderr(),
             ) {
@@ -220,10 +246,12 @@ fn run_command() -> i32 {
                 Err(e) => Err(e.into()),
             }
         }
-        Some(Command::Bench { quick, json, out }) => {
-            blastwave::bench::command(quick, json, &out, &mut std::io::stdout(), &mut std::io::stderr())
-                .map_err(Into::into)
-        }
+        Some(Command::Bench { quick, json, out, sets }) => sets
+            .overrides()
+            .and_then(|overrides| {
+                blastwave::bench::command(quick, json, &out, &overrides, &mut std::io::stdout(), &mut std::io::stderr())
+            })
+            .map_err(Into::into),
         #[cfg(feature = "rerun")]
         Some(Command::Blueprint { out }) => write_blueprints(&out),
     };
@@ -296,14 +324,11 @@ fn default_common() -> Common {
     DefaultFlags::parse_from(["blastwave"]).common
 }
 
-fn scenes(show: Option<&str>) -> anyhow::Result<()> {
+fn scenes(show: Option<&str>, sets: &SetFlags) -> anyhow::Result<()> {
     match show {
-        Some(name) => {
-            let scene = presets::preset(name).ok_or_else(|| {
-                let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.0).collect();
-                Error::input(format!("unknown preset '{name}' (presets: {})", names.join(", ")))
-            })?;
-            print!("{}", scene.to_toml());
+        Some(name) => print!("{}", setups::show(name, sets)?),
+        None if !sets.set.is_empty() => {
+            return Err(Error::input("--set needs --show NAME: it changes the scene printed").into());
         }
         None => {
             for (name, what) in presets::PRESETS {
@@ -316,9 +341,10 @@ fn scenes(show: Option<&str>) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Loads a scene and applies the command-line overrides; validation errors exit with 2.
-fn resolve_scene(name: &str, c: &Common) -> anyhow::Result<Scene> {
-    let mut scene = presets::load(name)?;
+/// Loads a scene with its `--set` overrides and applies the other flags; validation errors exit
+/// with 2.
+fn resolve_scene(plan: &Planned, c: &Common) -> anyhow::Result<Scene> {
+    let mut scene = plan.resolve()?;
     if let Some(t) = c.t_end {
         if !(t.is_finite() && t > 0.0) {
             return Err(Error::input(format!("--t-end must be positive and finite (got {t})")).into());
@@ -342,7 +368,7 @@ fn snapshot_path(base: &Path, scene: &str, n: usize) -> PathBuf {
     }
     let stem = base.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let ext = base.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
-    base.with_file_name(format!("{stem}-{scene}{ext}"))
+    base.with_file_name(format!("{stem}-{}{ext}", setups::file_component(scene)))
 }
 
 /// Refuses bad values of the flags of `run` and `compare` (exit 2) before anything is read.
@@ -370,16 +396,28 @@ fn check_flags(c: &Common) -> anyhow::Result<()> {
     check_recording_flags(c)
 }
 
-/// The scene files among `names` (the presets are not files): what no output may overwrite.
-fn scene_files(names: &[String]) -> Vec<PathBuf> {
-    names.iter().filter(|n| presets::preset(n).is_none()).map(PathBuf::from).filter(|p| p.exists()).collect()
+/// The scene files among the plans' sources (the presets are not files): what no output may
+/// overwrite.
+fn scene_files(plans: &[Planned]) -> Vec<PathBuf> {
+    plans
+        .iter()
+        .map(|p| p.source.as_str())
+        .filter(|n| presets::preset(n).is_none())
+        .map(PathBuf::from)
+        .filter(|p| p.exists())
+        .collect()
 }
 
-fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()> {
+/// Runs one scene (a preset or file) with the `--set` overrides of `c`.
+fn run_scenes(name: &str, c: &Common, compare: bool) -> anyhow::Result<()> {
+    run_plans(&setups::plan_run(name, &c.sets)?, c, compare)
+}
+
+fn run_plans(plans: &[Planned], c: &Common, compare: bool) -> anyhow::Result<()> {
     check_flags(c)?;
     let mut scenes = Vec::new();
-    for name in names {
-        let mut s = resolve_scene(name, c)?;
+    for plan in plans {
+        let mut s = resolve_scene(plan, c)?;
         // the same scene twice in a comparison gets distinct entity paths
         let base = s.name.clone();
         let mut k = 2;
@@ -395,20 +433,20 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
     // nothing is created or truncated until the scenes are built.
     let mut files = recording_files(c);
     files.extend(snapshots.iter().flatten().map(|p| OutputFile::new("--snapshot", p)));
-    outputs::check(&scene_files(names), &files)?;
+    outputs::check(&scene_files(plans), &files)?;
 
     let opts = RunOptions { neighbours: c.neighbours, max_steps: c.max_steps, ..Default::default() };
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = c.threads {
-        pool = pool.num_threads(t);
-    }
-    let pool = pool.build().context("cannot start the worker threads")?;
+    // one pool a scene, the threads split between them: each scene's CPU time is its pool's
+    let pools = scenes.iter().map(|_| ScenePool::new(c.threads, scenes.len())).collect::<anyhow::Result<Vec<_>>>()?;
 
     let started = Instant::now();
     // Building generates the particles and settles h: a scene refused there (a blast with no gas
-    // around it, a layout that cannot be placed) leaves every output untouched.
+    // around it, a layout that cannot be placed) leaves every output untouched. A scene's CPU
+    // time counts its build.
     let mut sims = Vec::with_capacity(scenes.len());
-    for scene in &scenes {
+    let mut cpu0 = Vec::with_capacity(scenes.len());
+    for (scene, pool) in scenes.iter().zip(&pools) {
+        cpu0.push(pool.cpu_seconds());
         sims.push(pool.install(|| build(scene, &opts))?);
     }
     let output = Output::open(&scenes, c, compare)?;
@@ -420,7 +458,7 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         ProgressDrawTarget::hidden()
     });
     let panic_at: Option<u64> = std::env::var(TEST_PANIC_ENV).ok().and_then(|v| v.parse().ok());
-    // Each scene runs on its own OS thread, which hands its work to the pool with `install` and
+    // Each scene runs on its own OS thread, which hands its work to its pool with `install` and
     // waits outside it: no pool worker ever blocks, so `--threads N` means N computing workers
     // (wrapping the scope itself in `install` parked one worker in `join`, computing with N - 1
     // and hanging with one thread).
@@ -429,20 +467,26 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
             .iter()
             .zip(sims)
             .zip(snapshots)
+            .zip(pools.iter().zip(cpu0))
             .enumerate()
-            .map(|(k, ((scene, sim), snap))| {
+            .map(|(k, (((scene, sim), snap), (pool, cpu0)))| {
                 let bar = multi.add(progress::bar(&scene.name, show_progress));
                 let logger = output.scene_logger(k, scene, c, compare);
-                let pool = &pool;
                 scope.spawn(move || {
                     let mut logger = logger?;
                     let run = || pool.install(|| run_one(scene, sim, c.max_steps, &mut logger, snap, &bar, panic_at));
                     // a panic (a bug) ends this scene with one error line; the others go on and
                     // the recording is closed as after any failure
-                    let summary = std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)).unwrap_or_else(|p| {
-                        bar.finish_and_clear();
-                        Err(anyhow::anyhow!("internal error in scene '{}': {}", scene.name, panic_message(p.as_ref())))
-                    })?;
+                    let mut summary =
+                        std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)).unwrap_or_else(|p| {
+                            bar.finish_and_clear();
+                            Err(anyhow::anyhow!(
+                                "internal error in scene '{}': {}",
+                                scene.name,
+                                panic_message(p.as_ref())
+                            ))
+                        })?;
+                    summary.cpu_s = pool.cpu_seconds() - cpu0;
                     Ok((logger, summary))
                 })
             })
@@ -466,7 +510,12 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         .collect();
     output.finish();
     let mut first_err = None;
-    for r in results {
+    let mut table = Vec::new();
+    for (r, scene) in results.into_iter().zip(&scenes) {
+        table.push(match &r {
+            Ok(s) => Ok(s.row()),
+            Err(e) => Err((scene.name.clone(), format!("{e:#}"))),
+        });
         match r {
             Ok(s) => {
                 if !c.quiet {
@@ -486,6 +535,9 @@ fn run_scenes(names: &[String], c: &Common, compare: bool) -> anyhow::Result<()>
         }
     }
     output.report();
+    if compare {
+        println!("{}", setups::summary_table(&table));
+    }
     match first_err {
         Some(e) => Err(e),
         None => Ok(()),
@@ -508,9 +560,28 @@ struct Summary {
     snapshot: Option<PathBuf>,
     /// The final state.
     last: Frame,
+    /// CPU seconds of the scene's worker pool.
+    cpu_s: f64,
 }
 
 impl Summary {
+    /// The scene's row of a comparison's summary table.
+    fn row(&self) -> setups::Row {
+        let radius = match self.shock {
+            Some((measured, _)) => ("shock", measured),
+            None => ("front", Some(self.front_radius)),
+        };
+        setups::Row {
+            name: self.name.clone(),
+            particles: self.particles,
+            steps: self.steps,
+            time: self.time,
+            radius,
+            energy_rel: self.energy_rel,
+            cpu_s: self.cpu_s,
+        }
+    }
+
     /// The line printed at the end of the run: the size of the run, the energy change (with a
     /// note for a barotropic gas), the shock radius of a blast or the front radius of a cloud,
     /// and the L1 density error where exact.
@@ -579,6 +650,7 @@ fn run_one(
         l1_density: exact.as_deref().and_then(|e| blastwave::reference::l1_density(e, &last)),
         snapshot: snap_path,
         last,
+        cpu_s: 0.0,
     })
 }
 
