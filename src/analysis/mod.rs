@@ -1,10 +1,11 @@
 //! Quantities computed from a [`Frame`] for looking at a run: the cloud's bounding box, the blast's
-//! shock radius ([`shock`]), the particles near a plane ([`slice`](mod@slice)) and the SPH-interpolated
-//! density on a pixel grid ([`map`]).
+//! shock radius ([`shock`]) and the blast energy fitted to it ([`blast_fit`]), the particles near
+//! a plane ([`slice`](mod@slice)) and the SPH-interpolated density on a pixel grid ([`map`]).
 //!
 //! Pure functions of a frame, without any dependency on the viewer: the recorder draws what they
 //! return, and the tests check them against fields whose answer is known.
 
+pub mod blast_fit;
 pub mod map;
 pub mod shock;
 pub mod slice;
@@ -63,9 +64,45 @@ impl Aabb {
     }
 }
 
+/// Mass-weighted second moments `<(x_k - x_com,k)^2>` of `frame` per axis, about its centre of
+/// mass (length^2; zero past the dimension).
+pub fn second_moments(frame: &Frame) -> [f64; 3] {
+    let (pos, mass) = (&frame.positions, &frame.masses);
+    let total: f64 = mass.iter().sum();
+    if !(total > 0.0) {
+        return [0.0; 3];
+    }
+    let mut c = [0.0; 3];
+    for (p, m) in pos.iter().zip(mass) {
+        for k in 0..3 {
+            c[k] += m * p[k] / total;
+        }
+    }
+    let mut out = [0.0; 3];
+    for (p, m) in pos.iter().zip(mass) {
+        for k in 0..3 {
+            out[k] += m * (p[k] - c[k]).powi(2) / total;
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn second_moments_about_the_centre_of_mass() {
+        let frame = Frame {
+            dim: 2,
+            positions: vec![[1.0, 5.0, 0.0], [3.0, 5.0, 0.0], [2.0, 7.0, 0.0]],
+            masses: vec![1.0, 1.0, 2.0],
+            ..Default::default()
+        };
+        // centre (2, 6): x offsets -1, 1, 0; y offsets -1, -1, 1
+        assert_eq!(second_moments(&frame), [0.5, 1.0, 0.0]);
+        assert_eq!(second_moments(&Frame::default()), [0.0; 3]);
+    }
 
     #[test]
     fn box_of_a_frame_skips_non_finite_positions() {

@@ -47,6 +47,8 @@ pub struct SceneSpec {
     pub has_profile: bool,
     /// True for a blast (a `[blast]`): the shock radius is plotted.
     pub blast: bool,
+    /// True for an ellipsoidal exact solution (Dyson): the semi-axes are plotted.
+    pub semi_axes: bool,
 }
 
 impl SceneSpec {
@@ -57,22 +59,25 @@ impl SceneSpec {
             dim: scene.dim,
             has_profile: scene.exact.is_some(),
             blast: scene.blast.is_some(),
+            semi_axes: matches!(scene.exact, Some(crate::scene::ExactSpec::Dyson { .. })),
         }
     }
 
     /// A scene without an exact solution or a blast.
     pub fn plain(name: &str, dim: usize) -> Self {
-        Self { name: name.to_owned(), dim, has_profile: false, blast: false }
+        Self { name: name.to_owned(), dim, has_profile: false, blast: false, semi_axes: false }
     }
 }
 
-/// The particle view of a scene: 2D for dimensions 1 and 2, 3D for 3, with the framing box.
+/// The particle view of a scene: 2D for dimensions 1 and 2, 3D for 3, with the framing box (and
+/// in 2D the exact outline, where the scene has one).
 fn particle_view(scene: &str, dim: usize, title: String) -> ContainerLike {
     let origin = root(scene);
-    let contents = vec![format!("{origin}/particles"), format!("{origin}/view_extent")];
+    let mut contents = vec![format!("{origin}/particles"), format!("{origin}/view_extent")];
     if dim >= 3 {
         Spatial3DView::new(title).with_origin(origin).with_contents(contents).into()
     } else {
+        contents.push(format!("{origin}/exact/**"));
         Spatial2DView::new(title).with_origin(origin).with_contents(contents).into()
     }
 }
@@ -86,7 +91,7 @@ fn pictures(scene: &str, dim: usize, title: &str) -> ContainerLike {
         Tabs::new([
             Spatial2DView::new(format!("{title} slice z = 0"))
                 .with_origin(origin.clone())
-                .with_contents([format!("{origin}/slice/**")])
+                .with_contents([format!("{origin}/slice/**"), format!("{origin}/exact/**")])
                 .into(),
             particle_view(scene, dim, format!("{title} 3D")),
         ])
@@ -138,12 +143,26 @@ fn series(scene: &str, rel: &str, title: &str) -> ContainerLike {
     TimeSeriesView::new(title).with_origin(format!("{}/stats/{rel}", root(scene))).into()
 }
 
-/// The shock radius of a blast, measured and exact, in one plot.
+/// The shock radius of a blast, measured on the particles, exact and (trinity-3d) measured by
+/// photographs, in one plot.
 fn shock_series(scene: &str) -> ContainerLike {
     let stats = format!("{}/stats", root(scene));
     TimeSeriesView::new("shock radius")
         .with_origin(stats.clone())
-        .with_contents([format!("{stats}/shock_radius"), format!("{stats}/shock_radius_exact")])
+        .with_contents([
+            format!("{stats}/shock_radius"),
+            format!("{stats}/shock_radius_exact"),
+            format!("{stats}/shock_radius_measured"),
+        ])
+        .into()
+}
+
+/// The semi-axes of an ellipsoidal cloud, measured and exact, in one plot.
+fn axes_series(scene: &str) -> ContainerLike {
+    let stats = format!("{}/stats", root(scene));
+    TimeSeriesView::new("semi-axes")
+        .with_origin(stats.clone())
+        .with_contents([format!("{stats}/axes/**"), format!("{stats}/axes_exact/**")])
         .into()
 }
 
@@ -169,7 +188,7 @@ fn with_panels(blueprint: Blueprint, timeline: &str) -> Blueprint {
 
 /// [`single_for`] a scene without a blast.
 pub fn single(name: &str, dim: usize, has_profile: bool) -> Blueprint {
-    single_for(&SceneSpec { name: name.to_owned(), dim, has_profile, blast: false })
+    single_for(&SceneSpec { name: name.to_owned(), dim, has_profile, blast: false, semi_axes: false })
 }
 
 /// The layout of one scene: on the left its pictures (particles, or for 3D the z = 0 slice with
@@ -189,7 +208,13 @@ pub fn single_for(spec: &SceneSpec) -> Blueprint {
     }
     let left: ContainerLike = Vertical::new(left).with_row_shares(shares).into();
 
-    let radius = if spec.blast { shock_series(name) } else { series(name, "front_radius", "front radius") };
+    let radius = if spec.blast {
+        shock_series(name)
+    } else if spec.semi_axes {
+        axes_series(name)
+    } else {
+        series(name, "front_radius", "front radius")
+    };
     let plots = Grid::new([
         series(name, "energy", "energy"),
         series(name, "dt", "dt"),
@@ -205,7 +230,7 @@ pub fn single_for(spec: &SceneSpec) -> Blueprint {
         series(name, "h", "h min/max"),
         series(name, "neighbours", "neighbours"),
     ];
-    if spec.blast {
+    if spec.blast || spec.semi_axes {
         tabs.push(series(name, "front_radius", "front radius"));
     }
     tabs.push(TextDocumentView::new("config").with_origin(format!("{scene}/config")).into());
@@ -230,8 +255,8 @@ pub fn compare(scenes: &[(&str, usize)]) -> Blueprint {
 /// The layout of `compare`: the scenes' pictures side by side on top (particles or slice, and the
 /// density map; every scene framed on the same box and coloured over the same range), each with
 /// its colour scale under it; below, one plot per statistic (dt, total energy, front radius,
-/// the shock radius if a scene is a blast, max density) overlaying every scene's series, one
-/// colour per scene.
+/// the shock radius if a scene is a blast, the semi-axes if one is ellipsoidal, max density)
+/// overlaying every scene's series, one colour per scene.
 pub fn compare_for(scenes: &[SceneSpec]) -> Blueprint {
     let columns = scenes.iter().map(|s| -> ContainerLike {
         Vertical::new([pictures(&s.name, s.dim, &s.name), legend(&s.name)]).with_row_shares([5.0, 1.0]).into()
@@ -248,7 +273,10 @@ pub fn compare_for(scenes: &[SceneSpec]) -> Blueprint {
         overlay(&["front_radius"], "front radius"),
     ];
     if scenes.iter().any(|s| s.blast) {
-        plots.push(overlay(&["shock_radius", "shock_radius_exact"], "shock radius"));
+        plots.push(overlay(&["shock_radius", "shock_radius_exact", "shock_radius_measured"], "shock radius"));
+    }
+    if scenes.iter().any(|s| s.semi_axes) {
+        plots.push(overlay(&["axes/**", "axes_exact/**"], "semi-axes"));
     }
     plots.push(overlay(&["density/max"], "max density"));
     with_panels(
@@ -518,7 +546,13 @@ mod tests {
     fn layouts_write_and_check_as_a_set() {
         let dir = std::env::temp_dir().join(format!("bw-layouts-{}", std::process::id()));
         let layouts = [
-            Layout::Single(SceneSpec { name: "sedov-2d".to_owned(), dim: 2, has_profile: true, blast: true }),
+            Layout::Single(SceneSpec {
+                name: "sedov-2d".to_owned(),
+                dim: 2,
+                has_profile: true,
+                blast: true,
+                semi_axes: false,
+            }),
             Layout::Compare(vec![SceneSpec::plain("a b", 1), SceneSpec::plain("c", 3)]),
         ];
         assert_eq!(layouts[1].file_name(), "compare-a_b-c.rbl");
@@ -548,11 +582,17 @@ mod tests {
         assert_ne!(a, c);
         let d = canonical(&single("sedov-2d", 3, true)).expect("blueprint test I/O");
         assert_ne!(a, d);
-        let blast = SceneSpec { name: "sedov-2d".to_owned(), dim: 2, has_profile: true, blast: true };
+        let blast = SceneSpec { name: "sedov-2d".to_owned(), dim: 2, has_profile: true, blast: true, semi_axes: false };
         let e = canonical(&single_for(&blast)).expect("blueprint test I/O");
         assert!(e.contains("/sedov-2d/stats/shock_radius_exact"), "{e}");
         assert!(a.contains("/sedov-2d/profile/axes/velocity/**") && a.contains("/sedov-2d/map/**"), "{a}");
         assert!(d.contains("/sedov-2d/slice/**"), "{d}");
+        assert!(a.contains("/sedov-2d/exact/**") && d.contains("/sedov-2d/exact/**"), "the exact outline is shown");
+        let ellipse = SceneSpec { semi_axes: true, blast: false, ..blast };
+        let f = canonical(&single_for(&ellipse)).expect("blueprint test I/O");
+        assert!(f.contains("/sedov-2d/stats/axes/**") && f.contains("/sedov-2d/stats/axes_exact/**"), "{f}");
+        let g = canonical(&compare_for(&[ellipse, SceneSpec::plain("gas-ball-2d", 2)])).expect("blueprint test I/O");
+        assert!(g.contains("/gas-ball-2d/exact/**") && g.contains("/sedov-2d/stats/axes/**"), "{g}");
     }
 
     #[test]

@@ -20,6 +20,7 @@
 mod colormap;
 mod error;
 mod legend;
+mod overlay;
 mod scales;
 mod scene;
 mod sink;

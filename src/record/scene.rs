@@ -12,7 +12,9 @@
 //!   cross-section z = 0), colour-mapped, every K-th logged frame and at the last one;
 //! - `profile/{density,velocity,pressure}` with `_exact` curves and `profile/axes/<q>` (axis
 //!   lines, ticks and labelled tick values) where the scene has an exact solution;
-//! - `stats/shock_radius` (+ `_exact`) for blasts.
+//! - `stats/shock_radius` (+ `_exact`) for blasts;
+//! - `exact/outline`, `stats/axes/<k>` (+ `axes_exact`), `stats/shock_radius_measured` and the
+//!   units in the series names: see `overlay.rs`.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -23,11 +25,13 @@ use rerun::log::PendingRow;
 use rerun::{AsComponents, RecordingStream, TimeCell, TimePoint};
 
 use super::colormap::{ColorScale, Colormap};
+use super::overlay::{Overlay, stat_quantity};
 use super::scales::{self, SharedScales};
 use super::{RecordError, RecordOptions, legend};
 use crate::analysis::{self, Aabb};
 use crate::frame::{self, Frame};
-use crate::reference::{self, Exact, ExactState};
+use crate::reference::{self, Exact, ExactAt, ExactState};
+use crate::scene::units::Quantity as Unit;
 
 /// Point radius as a fraction of the smoothing length in 2D (dimensionless).
 ///
@@ -175,14 +179,16 @@ struct Paths {
 }
 
 impl Paths {
+    /// `/<scene>/<rel>`, built from parts, so that any scene name (spaces, slashes from a file
+    /// name) is one properly escaped path component.
+    fn under(scene: &str, rel: &str) -> EntityPath {
+        let mut parts = vec![EntityPathPart::new(scene)];
+        parts.extend(rel.split('/').map(EntityPathPart::new));
+        EntityPath::new(parts)
+    }
+
     fn new(scene: &str) -> Self {
-        // Built from parts, so that any scene name (spaces, slashes from a file name) is one
-        // properly escaped path component.
-        let under = |rel: &str| {
-            let mut parts = vec![EntityPathPart::new(scene)];
-            parts.extend(rel.split('/').map(EntityPathPart::new));
-            EntityPath::new(parts)
-        };
+        let under = |rel: &str| Self::under(scene, rel);
         let stats = stats_of(&Default::default()).iter().map(|(rel, _)| under(&format!("stats/{rel}"))).collect();
         let profiles = Quantity::ALL
             .iter()
@@ -258,6 +264,8 @@ pub struct SceneRecorder {
     map_legend_drawn: Option<(String, ColorScale, [usize; 2])>,
     /// Scales of the last logged frame.
     drawn: Option<Drawn>,
+    /// The outline, semi-axes, measured radii and units (`overlay.rs`).
+    overlay: Overlay,
 }
 
 impl std::fmt::Debug for SceneRecorder {
@@ -282,6 +290,7 @@ impl SceneRecorder {
         exact: Option<Box<dyn Exact>>,
     ) -> Self {
         let scene_index = scales.register();
+        let overlay = Overlay::new(name, dim, config_toml, |rel| Paths::under(name, rel));
         let recorder = Self {
             paths: Paths::new(name),
             stream,
@@ -301,6 +310,7 @@ impl SceneRecorder {
             legend_drawn: None,
             map_legend_drawn: None,
             drawn: None,
+            overlay,
         };
         if recorder.stream.is_enabled() {
             recorder.log_statics(config_toml);
@@ -334,17 +344,18 @@ impl SceneRecorder {
             self.row(self.paths.slice.clone(), TimePoint::default(), &[&flip_y]);
         }
         // Legend names carry the scene so that the overlaid series of `compare` stay apart.
+        // With `[units]`, each name ends with its unit: `trinity-3d dt [s]`.
         for ((rel, _), path) in stats_of(&Default::default()).iter().zip(&self.paths.stats) {
-            let style = self.series_style(format!("{} {rel}", self.name));
+            let style = self.series_style(self.overlay.series_name(rel, stat_quantity(rel)));
             self.row(path.clone(), TimePoint::default(), &[&style]);
         }
         if self.options.blast {
-            let style = self.series_style(format!("{} shock_radius", self.name));
+            let style = self.series_style(self.overlay.series_name("shock_radius", Unit::Length));
             self.row(self.paths.shock_radius.clone(), TimePoint::default(), &[&style]);
             if self.exact.is_some() {
                 // The exact radius as markers in the same colour: one colour per scene.
                 let mut points = rerun::SeriesPoints::new()
-                    .with_names([format!("{} shock_radius (exact)", self.name)])
+                    .with_names([self.overlay.series_name("shock_radius (exact)", Unit::Length)])
                     .with_marker_sizes([2.0]);
                 if let Some(c) = self.options.series_color {
                     points = points.with_colors([rerun::Color::from(c)]);
@@ -352,6 +363,10 @@ impl SceneRecorder {
                 self.row(self.paths.shock_radius_exact.clone(), TimePoint::default(), &[&points]);
             }
         }
+        let row = |path, time, parts: &[&dyn AsComponents]| self.row(path, time, parts);
+        self.overlay.log_statics(self.exact.as_deref(), self.options.blast, self.options.series_color, &row, |name| {
+            self.series_style(name)
+        });
     }
 
     /// Whether `step` is one to log (every `log_every`-th, step 0 included) — so that the solver
@@ -439,6 +454,11 @@ impl SceneRecorder {
             if let Some(r) = self.exact.as_deref().and_then(|e| e.front(frame.time())) {
                 self.row(self.paths.shock_radius_exact.clone(), time.clone(), &[&rerun::Scalars::single(r)]);
             }
+        }
+        {
+            let (stream, exact) = (&self.stream, self.exact.as_deref());
+            let row = |path, time, parts: &[&dyn AsComponents]| row_on(stream, path, time, parts);
+            self.overlay.log(exact, self.options.blast, frame, &time, &row);
         }
         let Some(exact) = self.exact.as_deref() else { return Ok(()) };
         if let Some(l1) = reference::l1_density(exact, frame) {
@@ -766,14 +786,15 @@ impl SceneRecorder {
     /// The density, velocity and pressure profiles against the exact solution, each with axes.
     fn log_profiles(&self, exact: &dyn Exact, frame: &Frame, time: &TimePoint) {
         let n = frame.len();
-        let r: Vec<f64> = (0..n).map(|i| frame.coordinate(i)).collect();
         let t = frame.time();
+        let at = exact.at(t);
+        // the solution's coordinate: x or r, or Dyson's ellipsoidal radius s
+        let r: Vec<f64> = (0..n).map(|i| reference::coordinate(at.as_ref(), frame, i)).collect();
         let (lo, hi) = finite_range(r.iter(), EMPTY_RANGE);
         if lo > hi {
             return;
         }
         let (lo, hi) = exact.profile_range(lo, hi, t);
-        let at = exact.at(t);
         let samples = PROFILE_POINTS.max(2);
         let exact_r: Vec<f64> = (0..samples).map(|k| lo + (hi - lo) * k as f64 / (samples - 1) as f64).collect();
         let exact_states: Vec<ExactState> = exact_r.iter().map(|&x| at.state(x)).collect();
@@ -781,9 +802,21 @@ impl SceneRecorder {
             0 => n.div_ceil(PROFILE_MAX_POINTS).max(1),
             max => n.div_ceil(max.min(PROFILE_MAX_POINTS)).max(1),
         };
+        // a speed that is not a function of the coordinate (Dyson) is drawn as the band between
+        // its slowest and fastest exact values, against the particles' speeds
+        let band: Option<(Vec<f64>, Vec<f64>)> =
+            exact_r.iter().map(|&x| at.speed_range(x)).collect::<Option<Vec<(f64, f64)>>>().map(|v| v.into_iter().unzip());
         for (q, paths) in Quantity::ALL.iter().zip(&self.paths.profiles) {
-            let Some(values) = particle_values(frame, *q) else { continue };
-            let exact_v: Vec<f64> = exact_states.iter().map(|s| q.exact(*s)).collect();
+            let values = match (q, &band) {
+                (Quantity::Velocity, Some(_)) => frame.values(frame::SPEED.name).map(<[f64]>::to_vec),
+                _ => particle_values(frame, *q),
+            };
+            let Some(values) = values else { continue };
+            let curves: Vec<Vec<f64>> = match (q, &band) {
+                (Quantity::Velocity, Some((slow, fast))) => vec![slow.clone(), fast.clone()],
+                _ => vec![exact_states.iter().map(|s| q.exact(*s)).collect()],
+            };
+            let exact_v: Vec<f64> = curves.concat();
             let (x_lo, x_hi) = finite_range(r.iter().chain(&exact_r), EMPTY_RANGE);
             let (y_lo, y_hi) = finite_range(values.iter().chain(&exact_v), (0.0, 0.0));
             if x_lo.partial_cmp(&x_hi) != Some(std::cmp::Ordering::Less) {
@@ -810,13 +843,24 @@ impl SceneRecorder {
                     .with_radii([rerun::Radius::new_ui_points(PROFILE_POINT_RADIUS_UI)])
                     .with_colors([rerun::Color::from(PROFILE_POINT_COLOR)]);
             self.row(paths.points.clone(), time.clone(), &[&points]);
-            let strip: Vec<[f32; 2]> = exact_r.iter().zip(&exact_v).map(|(&x, &v)| [x as f32, v as f32]).collect();
-            let line = rerun::LineStrips2D::new([strip])
+            let strips = curves
+                .iter()
+                .map(|c| exact_r.iter().zip(c).map(|(&x, &v)| [x as f32, v as f32]).collect::<Vec<[f32; 2]>>());
+            let line = rerun::LineStrips2D::new(strips)
                 .with_radii([rerun::Radius::new_ui_points(PROFILE_LINE_RADIUS_UI)])
                 .with_colors([rerun::Color::from(PROFILE_EXACT_COLOR)]);
             self.row(paths.exact.clone(), time.clone(), &[&line]);
-            let x_title = if self.dim == 1 { "x" } else { "r" };
-            let (lines, labels) = axes([x_lo, x_hi], [y_lo, y_hi], x_title, q.rel());
+            let coordinate = exact.coordinate_name(self.dim);
+            let x_unit = if coordinate == "s" { Unit::Dimensionless } else { Unit::Length };
+            let x_title = self.overlay.axis_title(coordinate, x_unit);
+            let (y_name, y_unit) = match (q, &band) {
+                (Quantity::Density, _) => ("density", Unit::Density),
+                (Quantity::Velocity, Some(_)) => ("speed", Unit::Speed),
+                (Quantity::Velocity, None) => ("velocity", Unit::Speed),
+                (Quantity::Pressure, _) => ("pressure", Unit::Pressure),
+            };
+            let y_title = self.overlay.axis_title(y_name, y_unit);
+            let (lines, labels) = axes([x_lo, x_hi], [y_lo, y_hi], &x_title, &y_title);
             self.row(paths.axes_lines.clone(), time.clone(), &[&lines]);
             self.row(paths.axes_labels.clone(), time.clone(), &[&labels]);
         }
@@ -825,9 +869,14 @@ impl SceneRecorder {
     /// One row with an explicit time point (empty = static), batched by the SDK. No thread-local
     /// time is read or written, which is what makes concurrent scenes safe.
     fn row(&self, path: EntityPath, time: TimePoint, parts: &[&dyn AsComponents]) {
-        let batches = parts.iter().flat_map(|p| p.as_serialized_batches());
-        self.stream.record_row(path, PendingRow::from_iter(time, batches), false);
+        row_on(&self.stream, path, time, parts);
     }
+}
+
+/// [`SceneRecorder::row`] on `stream`.
+fn row_on(stream: &RecordingStream, path: EntityPath, time: TimePoint, parts: &[&dyn AsComponents]) {
+    let batches = parts.iter().flat_map(|p| p.as_serialized_batches());
+    stream.record_row(path, PendingRow::from_iter(time, batches), false);
 }
 
 /// An encoded PNG as an image entity.

@@ -168,4 +168,118 @@ impl Exact for Sedov {
     fn profile_range(&self, lo: f64, hi: f64, _t: f64) -> (f64, f64) {
         (if lo < 0.0 { lo } else { 0.0 }, hi)
     }
+    fn blast_energy(&self) -> Option<f64> {
+        Some(self.0.energy)
+    }
+}
+
+/// Fraction of the ellipsoidal radius inside which the Dyson error is measured (as for the ball:
+/// the edge, where the density goes to zero, is excluded).
+pub const DYSON_L1_FRACTION: f64 = 0.8;
+
+/// Dyson's ellipsoidal polytrope. Not radial: its coordinate is the ellipsoidal radius
+/// `s = sqrt(sum_k x_k^2 / a_k(t)^2)` (dimensionless, 1 on the surface), of which density and
+/// pressure are functions; the velocity `(da_k/dt / a_k) x_k` is a vector field.
+#[derive(Clone, Debug)]
+pub struct Dyson(exact::DysonEllipsoid);
+
+impl Dyson {
+    /// The ellipsoid of `gamma`, `k`, central density `rho_c0` and initial `semi_axes` (one per
+    /// dimension) about the origin.
+    pub fn new(gamma: f64, k: f64, rho_c0: f64, semi_axes: &[f64]) -> Result<Self, String> {
+        Ok(Dyson(exact::DysonEllipsoid::new(gamma, k, rho_c0, semi_axes)?))
+    }
+}
+
+/// The Dyson snapshot as a function of the ellipsoidal radius.
+struct DysonAt(exact::DysonProfile);
+
+impl DysonAt {
+    /// The slowest and fastest expansion rates da_k/dt of the present axes.
+    fn rates(&self) -> (f64, f64) {
+        let dim = self.0.ellipsoid.dim();
+        self.0.semi_axis_rates[..dim].iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(*r), b.max(*r)))
+    }
+}
+
+impl ExactAt for DysonAt {
+    /// At ellipsoidal radius `s`: the density and pressure there, and as the velocity the
+    /// fastest speed on that shell, `s` times the largest da_k/dt.
+    fn state(&self, x: f64) -> ExactState {
+        let s = x.abs();
+        let e = &self.0.ellipsoid;
+        let density =
+            if s < 1.0 { self.0.central_density * (1.0 - s * s).powf(e.polytropic_index()) } else { 0.0 };
+        let velocity = if s < 1.0 { s * self.rates().1 } else { 0.0 };
+        ExactState { density, velocity, pressure: e.k() * density.powf(e.gamma()) }
+    }
+    fn coordinate(&self, p: &[f64; 3]) -> Option<f64> {
+        Some(self.0.ellipsoidal_radius(p))
+    }
+    fn velocity_at(&self, p: &[f64; 3]) -> Option<[f64; 3]> {
+        Some(self.0.velocity(p))
+    }
+    fn speed_range(&self, x: f64) -> Option<(f64, f64)> {
+        let s = x.abs().min(1.0);
+        let (lo, hi) = self.rates();
+        Some((s * lo, s * hi))
+    }
+}
+
+impl Exact for Dyson {
+    fn name(&self) -> &'static str {
+        "Dyson ellipsoid"
+    }
+    fn at(&self, t: f64) -> Box<dyn ExactAt + '_> {
+        Box::new(DysonAt(self.0.at(t)))
+    }
+    /// The longest semi-axis: how far the cloud reaches.
+    fn front(&self, t: f64) -> Option<f64> {
+        let a = self.0.semi_axes(t).0;
+        Some(a.iter().fold(0.0, |m: f64, v| m.max(*v)))
+    }
+    fn l1_region(&self, _t: f64) -> (f64, f64) {
+        (-DYSON_L1_FRACTION, DYSON_L1_FRACTION)
+    }
+    fn profile_range(&self, _lo: f64, hi: f64, _t: f64) -> (f64, f64) {
+        (0.0, hi.max(1.0))
+    }
+    fn mean_r2(&self, t: f64) -> Option<f64> {
+        Some(self.0.second_moments(t).iter().sum())
+    }
+    fn coordinate_name(&self, _dim: usize) -> &'static str {
+        "s"
+    }
+    fn semi_axes(&self, t: f64) -> Option<[f64; 3]> {
+        Some(self.0.semi_axes(t).0)
+    }
+    fn second_moments(&self, t: f64) -> Option<[f64; 3]> {
+        Some(self.0.second_moments(t))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dyson_reference_is_the_ellipsoid_in_its_own_coordinate() {
+        let d = Dyson::new(5.0 / 3.0, 0.6, 1.0, &[1.0, 0.5]).expect("ellipse");
+        let at = d.at(1.0);
+        let a = d.semi_axes(1.0).expect("axes");
+        // the exact ellipse of DESIGN 6: (1, 0.5) inverts to about (1.95, 2.09) by t = 1
+        assert!((a[0] - 1.95).abs() < 0.01 && (a[1] - 2.09).abs() < 0.01, "{a:?}");
+        let p = [0.5 * a[0], 0.0, 0.0];
+        assert!((at.coordinate(&p).expect("s") - 0.5).abs() < 1e-12);
+        let rho = at.density(0.5);
+        assert!((rho / exact::DysonEllipsoid::new(5.0 / 3.0, 0.6, 1.0, &[1.0, 0.5]).expect("e").density(&p, 1.0) - 1.0)
+            .abs() < 1e-9);
+        let v = at.velocity_at(&[0.0, 0.5 * a[1], 0.0]).expect("v");
+        let (lo, hi) = at.speed_range(0.5).expect("range");
+        assert!(v[0] == 0.0 && v[1] >= lo - 1e-12 && v[1] <= hi + 1e-12, "{v:?} in {lo}..{hi}");
+        let m = d.second_moments(1.0).expect("moments");
+        // <x_k^2> = a_k^2 / (d + 2n + 2) = a_k^2 / 7 in 2D at gamma 5/3
+        assert!((m[0] - a[0] * a[0] / 7.0).abs() < 1e-12 && (m[1] - a[1] * a[1] / 7.0).abs() < 1e-12);
+        assert_eq!(d.coordinate_name(2), "s");
+    }
 }

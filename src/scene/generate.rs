@@ -1,7 +1,8 @@
 //! Initial conditions from a scene: particle positions, velocities, masses (and internal
 //! energies) for each region, as dimension-free arrays.
 //!
-//! Lattices are laid symmetrically about the shape's centre; random layouts are seeded. A ball
+//! Lattices are laid symmetrically about the shape's centre; random layouts are seeded; glass
+//! layouts are relaxed random ones (`glass.rs`), cut to the shape. A ball
 //! with a radial profile takes a uniform lattice and stretches it radially so that the enclosed
 //! mass follows the profile, with equal particle masses: the particles then represent the
 //! profile itself, so the exact solution applies from t = 0. An ellipsoid with that profile
@@ -133,6 +134,12 @@ fn region_points(scene: &Scene, k: usize, region: &Region) -> Result<Vec<([f64; 
                 }
             }
             cell_volume = shape.volume(dim) / count as f64;
+        }
+        Layout::Glass { spacing } => {
+            let (glass, _) = super::glass::positions(scene, k, region, spacing)?;
+            // the shape's volume over its particles: the region's mass is exactly density x volume
+            cell_volume = shape.volume(dim) / glass.len().max(1) as f64;
+            pts = glass;
         }
     }
     if pts.is_empty() {

@@ -3,13 +3,18 @@
 //! [`Scene::validate`] refuses bad values with a message naming the field.
 
 pub mod generate;
+pub mod glass;
+pub mod measured;
 pub mod presets;
+pub mod units;
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Checked, Error, Invalid, Result, check, positive};
 use crate::physics::{Eos, Physics};
 use crate::space::unit_ball_volume;
+pub use measured::MeasuredRadii;
+pub use units::Units;
 
 /// A complete scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -38,6 +43,10 @@ pub struct Scene {
     /// The exact solution this scene is compared with, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub exact: Option<ExactSpec>,
+    /// The physical units of its numbers (`[units]`, SI when declared without keys); `None`:
+    /// dimensionless simulation units.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<Units>,
 }
 
 /// A point blast: `energy` added as internal energy to the particles around `center`, weighted
@@ -49,6 +58,9 @@ pub struct Blast {
     pub energy: f64,
     /// Where (dim components).
     pub center: Vec<f64>,
+    /// Measured shock radii to show the run against (`"taylor-1950"`: Trinity; SI units).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured: Option<MeasuredRadii>,
 }
 
 /// A region of gas.
@@ -114,6 +126,13 @@ pub enum Layout {
         /// Number of particles.
         count: u64,
     },
+    /// A glass of the given mean spacing: random positions relaxed by a damped SPH pressure to
+    /// a settled, isotropic arrangement (seeded by the scene's seed; cached on disk, see
+    /// [`glass`]).
+    Glass {
+        /// Mean particle spacing (length): one particle per spacing^d of volume.
+        spacing: f64,
+    },
 }
 
 /// Radial density profiles.
@@ -161,6 +180,14 @@ pub enum ExactSpec {
         energy: f64,
         /// Ambient density.
         rho0: f64,
+    },
+    /// Dyson's ellipsoidal polytrope released from rest about the origin (K and gamma from the
+    /// EOS): initial central density and semi-axes along x, y, z.
+    Dyson {
+        /// Initial central density.
+        rho_c0: f64,
+        /// Initial semi-axes (dim of them).
+        semi_axes: Vec<f64>,
     },
 }
 
@@ -256,7 +283,9 @@ impl Scene {
         self.regions
             .iter()
             .map(|r| match r.layout {
-                Layout::Lattice { spacing } => r.shape.volume(self.dim) / spacing.powi(self.dim as i32),
+                Layout::Lattice { spacing } | Layout::Glass { spacing } => {
+                    r.shape.volume(self.dim) / spacing.powi(self.dim as i32)
+                }
                 Layout::Random { count } => count as f64,
             })
             .sum()
@@ -274,6 +303,7 @@ impl Scene {
                 Layout::Lattice { spacing } => {
                     Layout::Lattice { spacing: spacing * ratio.powf(-1.0 / self.dim as f64) }
                 }
+                Layout::Glass { spacing } => Layout::Glass { spacing: spacing * ratio.powf(-1.0 / self.dim as f64) },
                 Layout::Random { count } => Layout::Random { count: ((count as f64 * ratio).round() as u64).max(1) },
             };
         }
@@ -317,6 +347,15 @@ impl Scene {
         }
         if let Some(x) = &self.exact {
             x.validate(self.dim, eos).map_err(|e| e.within("exact"))?;
+        }
+        if let Some(u) = &self.units {
+            u.validate().map_err(|e| e.within("units"))?;
+        }
+        if let Some(m) = self.blast.as_ref().and_then(|b| b.measured) {
+            let (length, time) = m.units();
+            check(self.units.as_ref().is_some_and(|u| u.length == length && u.time == time), "blast.measured", || {
+                format!("is in {length} and {time}: the scene needs [units] with length = \"{length}\" and time = \"{time}\"")
+            })?;
         }
         check(self.estimated_particles() >= 0.5, "region", || {
             "layouts give no particles (spacing larger than the shapes?)".to_string()
@@ -373,6 +412,9 @@ impl Layout {
                 check(positive(spacing), "spacing", || format!("must be positive and finite (got {spacing})"))
             }
             Layout::Random { count } => check(count > 0, "count", || "must be at least 1".to_string()),
+            Layout::Glass { spacing } => {
+                check(positive(spacing), "spacing", || format!("must be positive and finite (got {spacing})"))
+            }
         }
     }
 }
@@ -425,6 +467,12 @@ impl ExactSpec {
             ExactSpec::Sedov { energy, rho0 } => {
                 check(eos.has_energy(), "", || "this exact solution needs an ideal-gas EOS".to_string())?;
                 check(positive(energy) && positive(rho0), "", || "sedov needs positive energy and rho0".to_string())
+            }
+            ExactSpec::Dyson { rho_c0, ref semi_axes } => {
+                check(barotropic, "", || "this exact solution needs a barotropic EOS".to_string())?;
+                check(positive(rho_c0), "rho_c0", || format!("must be positive and finite (got {rho_c0})"))?;
+                check_vector("semi_axes", semi_axes, dim)?;
+                check(semi_axes.iter().all(|a| *a > 0.0), "semi_axes", || "must be positive".to_string())
             }
         }
     }

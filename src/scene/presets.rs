@@ -1,7 +1,7 @@
 //! Built-in scenes. Their names and the parameters of those with exact solutions are a contract
 //! (DESIGN 4 and 6): checks outside the project rely on them.
 
-use super::{Blast, ExactSpec, Layout, RadialProfile, Region, Scene, Shape};
+use super::{Blast, ExactSpec, Layout, MeasuredRadii, RadialProfile, Region, Scene, Shape, Units};
 use crate::kernel::KernelKind;
 use crate::physics::schemes::{modern, original};
 use crate::physics::{Eos, Integrator, Physics, SchemeSpec, Switch, Viscosity};
@@ -20,6 +20,9 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("sod-1d", "Sod's shock tube (ideal gas): shock, contact and rarefaction against the exact Riemann solution"),
     ("sedov-2d", "Sedov–Taylor blast in 2D: energy 1 at the centre of a uniform gas; exact self-similar solution"),
     ("sedov-3d", "Sedov–Taylor blast in 3D on a 32^3 lattice; exact shock radius 0.4585 at t = 0.1"),
+    ("gas-ellipse-2d", "Dyson's exact asymmetric explosion: a polytropic ellipse (1 x 0.5) that ends elongated the other way"),
+    ("gas-ellipsoid-3d", "Dyson's exact asymmetric explosion in 3D: a polytropic ellipsoid with semi-axes 1, 0.75, 0.5"),
+    ("trinity-3d", "the 1945 Trinity test in SI units: 20 kt in air, against Taylor's measured fireball radii"),
 ];
 
 /// The preset run when none is named.
@@ -85,7 +88,7 @@ fn sedov(dim: usize, spacing: f64) -> Scene {
     // Measured on sedov-3d (32^3, t = 0.05): sL1 0.0732 at alpha_u = 1, 0.0660 at 0.5 (SWIFT:
     // 0.071), density peak -0.7% and -3.6% from R_s
     s.physics = modern_physics(gamma, 0.5);
-    s.blast = Some(Blast { energy: 1.0, center: vec![0.0; dim] });
+    s.blast = Some(Blast { energy: 1.0, center: vec![0.0; dim], measured: None });
     s
 }
 
@@ -124,6 +127,7 @@ fn scene(name: &str, dim: usize, t_end: f64, regions: Vec<Region>, exact: Option
         regions,
         blast: None,
         exact,
+        units: None,
     }
 }
 
@@ -135,6 +139,56 @@ fn gas_ball(dim: usize, spacing: f64) -> Scene {
     let mut r = region(Shape::Ball { center: vec![0.0; dim], radius: 1.0 }, Layout::Lattice { spacing }, 1.0);
     r.profile = Some(RadialProfile::Polytrope { index: 1.0 / (GAMMA - 1.0) });
     scene(&format!("gas-ball-{dim}d"), dim, 1.0, vec![r], Some(ExactSpec::GasBall { rho_c0: 1.0, r0: 1.0 }))
+}
+
+/// Lattice spacings of the Dyson presets: the particle counts of the gas balls they are compared
+/// with (gas-ball-2d 5024 at 0.025, gas-ball-3d 19381 at 0.06), spread over their smaller areas
+/// and volumes (0.5 and 0.375 of the unit ball's).
+const ELLIPSE_2D_SPACING: f64 = 0.0177;
+const ELLIPSOID_3D_SPACING: f64 = 0.0433;
+
+fn dyson(name: &str, semi_axes: &[f64], spacing: f64) -> Scene {
+    let dim = semi_axes.len();
+    let shape = Shape::Ellipsoid { center: vec![0.0; dim], semi_axes: semi_axes.to_vec() };
+    let mut r = region(shape, Layout::Lattice { spacing }, 1.0);
+    r.profile = Some(RadialProfile::Polytrope { index: 1.0 / (GAMMA - 1.0) });
+    scene(name, dim, 1.0, vec![r], Some(ExactSpec::Dyson { rho_c0: 1.0, semi_axes: semi_axes.to_vec() }))
+}
+
+/// Trinity (DESIGN 6), SI units: 20 kt of TNT (8.4e13 J) in air of 1.2 kg/m^3 at 101,325 Pa.
+pub const TRINITY_ENERGY_J: f64 = 8.4e13;
+/// Air density at the site (kg/m^3).
+pub const TRINITY_AIR_DENSITY: f64 = 1.2;
+/// Ambient air pressure (Pa).
+pub const TRINITY_AIR_PRESSURE: f64 = 101_325.0;
+/// Adiabatic index of air (dimensionless).
+pub const TRINITY_GAMMA: f64 = 1.4;
+/// End time (s): Taylor's last photograph.
+pub const TRINITY_T_END: f64 = 0.062;
+/// Half-side of the cube (m): 1.3 times the Sedov radius at t_end, R(62 ms) = 185 m (xi0 = 1.0328).
+pub const TRINITY_HALF_SIDE: f64 = 240.0;
+/// Particles along a side of the cube: 32^3 runs in minutes in release (global timesteps).
+pub const TRINITY_PER_SIDE: f64 = 32.0;
+
+fn trinity() -> Scene {
+    let h = TRINITY_HALF_SIDE;
+    let mut r = region(
+        Shape::Box { min: vec![-h; 3], max: vec![h; 3] },
+        Layout::Lattice { spacing: 2.0 * h / TRINITY_PER_SIDE },
+        TRINITY_AIR_DENSITY,
+    );
+    r.pressure = Some(TRINITY_AIR_PRESSURE);
+    let exact = ExactSpec::Sedov { energy: TRINITY_ENERGY_J, rho0: TRINITY_AIR_DENSITY };
+    let mut s = scene("trinity-3d", 3, TRINITY_T_END, vec![r], Some(exact));
+    // the modern scheme of sedov-3d (with its conductivity)
+    s.physics = modern_physics(TRINITY_GAMMA, 0.5);
+    s.blast = Some(Blast {
+        energy: TRINITY_ENERGY_J,
+        center: vec![0.0; 3],
+        measured: Some(MeasuredRadii::Taylor1950),
+    });
+    s.units = Some(Units::default());
+    s
 }
 
 /// The preset called `name`, if there is one.
@@ -170,6 +224,9 @@ pub fn preset(name: &str) -> Option<Scene> {
         "sod-1d" => sod(1.0 / 640.0),
         "sedov-2d" => sedov(2, 1.0 / 128.0),
         "sedov-3d" => sedov(3, 1.0 / 32.0),
+        "gas-ellipse-2d" => dyson(name, &[1.0, 0.5], ELLIPSE_2D_SPACING),
+        "gas-ellipsoid-3d" => dyson(name, &[1.0, 0.75, 0.5], ELLIPSOID_3D_SPACING),
+        "trinity-3d" => trinity(),
         "vacuum-1d" => scene(
             name,
             1,

@@ -5,12 +5,22 @@ use crate::error::{Error, Result};
 use crate::scene::{Scene, presets};
 
 /// How a case measures its front (shock) radius.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Front {
     /// From the mass-weighted second moment about the centre of mass (the gas balls).
     SecondMoment,
+    /// The semi-axes from the mass-weighted second moments per axis, a_k^2 = (d + 2n + 2)
+    /// <x_k^2> (Dyson's ellipsoids): the error of the worst axis.
+    SemiAxes,
     /// The radius of the density peak (the Sedov blasts: the shock).
     DensityPeak,
+    /// The density-peak radius of every step: its error against the Sedov law at time `at`, and
+    /// the blast energy fitted to it over the strong-shock window (trinity-3d,
+    /// [`crate::analysis::blast_fit`]).
+    SedovLaw {
+        /// When the radius is compared (time).
+        at: f64,
+    },
     /// No front metric.
     None,
 }
@@ -36,6 +46,8 @@ pub struct Bounds {
     pub front_radius_rel_err: Option<f64>,
     /// Largest |energy relative error| (dimensionless).
     pub energy_rel_err: Option<f64>,
+    /// Largest |fitted blast energy / deposited - 1| (dimensionless; [`Front::SedovLaw`] cases).
+    pub energy_fit_rel_err: Option<f64>,
 }
 
 /// One verification case.
@@ -74,6 +86,7 @@ const fn bounds(l1_density: f64, l1_velocity: f64, front: Option<f64>, energy: f
         l1_velocity: Some(l1_velocity),
         front_radius_rel_err: front,
         energy_rel_err: Some(energy),
+        energy_fit_rel_err: None,
     }
 }
 
@@ -163,7 +176,41 @@ pub const CASES: &[Case] = &[
         bounds: bounds(0.22, 0.38, Some(5e-2), 3e-3),
         orders: orders(0.0, 0.0, 0.0, 0.0),
     },
+    // MEASURE
+    Case {
+        name: "gas-ellipse-2d",
+        dim: 2,
+        front: Front::SemiAxes,
+        region: Region::Reference,
+        bounds: bounds(1e-2, 1e-2, Some(3e-3), 1e-4),
+        orders: orders(0.25, 0.5, 0.0, 2.0),
+    },
+    // MEASURE
+    Case {
+        name: "gas-ellipsoid-3d",
+        dim: 3,
+        front: Front::SemiAxes,
+        region: Region::Reference,
+        bounds: bounds(1.2e-2, 1e-2, Some(5e-3), 1e-3),
+        orders: orders(1.0, 1.0, 1.0, 1.5),
+    },
+    // MEASURE
+    Case {
+        name: "trinity-3d",
+        dim: 3,
+        front: Front::SedovLaw { at: TRINITY_COMPARE_AT_S },
+        region: Region::Within(TRINITY_L1_RADIUS_M),
+        bounds: Bounds { energy_fit_rel_err: Some(0.05), ..bounds(0.3, 0.4, Some(1e-2), 3e-3) },
+        orders: orders(0.0, 0.0, 0.0, 0.0),
+    },
 ];
+
+/// When the trinity-3d shock radius is compared with the Sedov law (s): 1 ms (issue 12).
+pub const TRINITY_COMPARE_AT_S: f64 = 1e-3;
+/// Radius of the trinity-3d L1 region (m): 0.5 of the box's 480 m, as for sedov-3d.
+pub const TRINITY_L1_RADIUS_M: f64 = 240.0;
+/// Joules in a kiloton of TNT (the convention: 1 kt = 4.184e12 J).
+pub const JOULES_PER_KILOTON: f64 = 4.184e12;
 
 /// The case called `name`.
 pub fn case(name: &str) -> Option<&'static Case> {
@@ -198,6 +245,8 @@ impl Case {
             l1_velocity: b.l1_velocity.map(|x| x * f(o.l1_velocity)),
             front_radius_rel_err: b.front_radius_rel_err.map(|x| x * f(o.front_radius_rel_err)),
             energy_rel_err: b.energy_rel_err.map(|x| x * f(o.energy_rel_err)),
+            // the fitted energy goes as the radius to the power d + 2
+            energy_fit_rel_err: b.energy_fit_rel_err.map(|x| x * f(o.front_radius_rel_err)),
         }
     }
 }
@@ -238,6 +287,20 @@ mod tests {
     #[test]
     fn every_case_is_listed_once() {
         let names: Vec<&str> = CASES.iter().map(|c| c.name).collect();
-        assert_eq!(names, ["gas-ball-1d", "gas-ball-2d", "gas-ball-3d", "vacuum-1d", "sod-1d", "sedov-2d", "sedov-3d"]);
+        assert_eq!(
+            names,
+            [
+                "gas-ball-1d",
+                "gas-ball-2d",
+                "gas-ball-3d",
+                "vacuum-1d",
+                "sod-1d",
+                "sedov-2d",
+                "sedov-3d",
+                "gas-ellipse-2d",
+                "gas-ellipsoid-3d",
+                "trinity-3d"
+            ]
+        );
     }
 }

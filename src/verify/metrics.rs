@@ -5,6 +5,8 @@
 use serde::Serialize;
 
 use super::cases::{Bounds, Case, Front, Region};
+use crate::analysis::Aabb;
+use crate::analysis::blast_fit::{self, FitWindow, SedovFit, interpolate};
 use crate::frame::Frame;
 use crate::reference::{self, Exact};
 
@@ -27,6 +29,11 @@ pub struct Metrics {
     pub momentum_abs_err: Option<f64>,
     /// sum_i m_i |v_i| at the end: the scale of the momentum error (mass x velocity).
     pub momentum_scale: f64,
+    /// The blast energy fitted to the simulated shock radii by the Sedov law (energy; the
+    /// `trinity-3d` case, see [`sedov_fit`]).
+    pub fitted_energy: Option<f64>,
+    /// Its relative error against the energy deposited, signed (dimensionless).
+    pub energy_fit_rel_err: Option<f64>,
 }
 
 /// Points at which the exact profile is sampled to find its peak.
@@ -113,9 +120,25 @@ fn norm(x: [f64; 3]) -> f64 {
     (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt()
 }
 
+/// The signed relative error of the worst semi-axis of `frame` against `reference`.
+pub fn semi_axes_rel_err(reference: &dyn Exact, frame: &Frame) -> Option<f64> {
+    let measured = reference::measured_semi_axes(reference, frame)?;
+    let exact = reference.semi_axes(frame.time())?;
+    (0..frame.dim).map(|k| measured[k] / exact[k] - 1.0).max_by(|a, b| a.abs().total_cmp(&b.abs()))
+}
+
 /// The metrics of the final `state` against `reference`, for `case`, given the `initial` state.
-/// `e0`/`e1` are the total energies at the start and the end.
-pub fn metrics(case: &Case, reference: &dyn Exact, initial: &Frame, state: &Frame, e0: f64, e1: f64) -> Metrics {
+/// `e0`/`e1` are the total energies at the start and the end; `shock_track` the (time, shock
+/// radius) of every step, for the cases that fit the Sedov law (empty otherwise).
+pub fn metrics(
+    case: &Case,
+    reference: &dyn Exact,
+    initial: &Frame,
+    state: &Frame,
+    e0: f64,
+    e1: f64,
+    shock_track: &[(f64, f64)],
+) -> Metrics {
     let t = state.time();
     let at = reference.at(t);
     let (lo, hi) = match case.region {
@@ -123,28 +146,27 @@ pub fn metrics(case: &Case, reference: &dyn Exact, initial: &Frame, state: &Fram
         Region::Within(r) => (-r, r),
     };
     let rho = state.density();
-    let l1_density = reference::l1_norm(state, lo, hi, |i, x| {
+    let l1_density = reference::l1_norm(state, at.as_ref(), lo, hi, |i, x| {
         let e = at.density(x);
         ((rho[i] - e).abs(), e)
     });
-    // the velocity error is the norm of the vector difference from the exact field (signed
-    // along x in 1D, radial otherwise), so a tangential error counts too
-    let l1_velocity = reference::l1_norm(state, lo, hi, |i, x| {
-        let v_e = at.state(x).velocity;
-        let dir = if state.dim == 1 {
-            [1.0, 0.0, 0.0]
-        } else if x > 0.0 {
-            let p = state.positions[i];
-            [p[0] / x, p[1] / x, p[2] / x]
-        } else {
-            [0.0; 3]
-        };
+    // the velocity error is the norm of the vector difference from the exact field (along x in
+    // 1D, radial for the radial solutions, the linear field of the ellipsoid), so a tangential
+    // error counts too
+    let l1_velocity = reference::l1_norm(state, at.as_ref(), lo, hi, |i, _| {
+        let v_e = reference::velocity_vector(at.as_ref(), state, i);
         let v = state.velocities[i];
-        (norm([v[0] - v_e * dir[0], v[1] - v_e * dir[1], v[2] - v_e * dir[2]]), v_e)
+        (norm([v[0] - v_e[0], v[1] - v_e[1], v[2] - v_e[2]]), norm(v_e))
     });
+    let mut fit = None;
     let front = match case.front {
         Front::SecondMoment => {
             reference.mean_r2(t).filter(|e| *e > 0.0).map(|exact| (mean_r2(state) / exact).sqrt() - 1.0)
+        }
+        Front::SemiAxes => semi_axes_rel_err(reference, state),
+        Front::SedovLaw { at } => {
+            fit = sedov_fit(reference, initial, shock_track);
+            interpolate(shock_track, at).zip(reference.front(at)).map(|(sph, exact)| sph / exact - 1.0)
         }
         Front::DensityPeak => {
             let r_max = (0..state.len()).map(|i| state.coordinate(i).abs()).fold(0.0, f64::max);
@@ -158,6 +180,7 @@ pub fn metrics(case: &Case, reference: &dyn Exact, initial: &Frame, state: &Fram
     let (p0, p1) = (momentum(initial), momentum(state));
     let dp = norm([p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]]);
     let scale: f64 = (0..state.len()).map(|i| state.masses[i] * norm(state.velocities[i])).sum();
+    let energy_in = reference.blast_energy();
     Metrics {
         l1_density,
         l1_velocity,
@@ -165,7 +188,46 @@ pub fn metrics(case: &Case, reference: &dyn Exact, initial: &Frame, state: &Fram
         energy_rel_err: (e0 != 0.0).then(|| (e1 - e0) / e0.abs()),
         momentum_abs_err: Some(dp),
         momentum_scale: scale,
+        fitted_energy: fit.map(|f| f.energy),
+        energy_fit_rel_err: fit.zip(energy_in).map(|(f, e)| f.energy / e - 1.0),
     }
+}
+
+/// The Sedov-law energy fitted to `track` (time, shock radius) over the window of
+/// [`analysis::blast_fit`], whose spacing, box and ambient sound speed come from the `initial`
+/// state (the median pressure and density of its particles are the ambient gas's).
+pub fn sedov_fit(reference: &dyn Exact, initial: &Frame, track: &[(f64, f64)]) -> Option<SedovFit> {
+    let window = fit_window(initial)?;
+    let energy = reference.blast_energy()?;
+    blast_fit::fit_energy(track, &window, |t| reference.front(t).unwrap_or(f64::NAN), energy)
+}
+
+/// The fit window of a blast whose initial state is `initial` (centred on the origin).
+pub fn fit_window(initial: &Frame) -> Option<FitWindow> {
+    let n = initial.len();
+    let b = Aabb::of(initial)?;
+    let dim = initial.dim;
+    let half_side = (0..dim).map(|k| b.max[k].min(-b.min[k])).fold(f64::INFINITY, f64::min);
+    let volume: f64 = (0..dim).map(|k| b.size(k)).product();
+    let spacing = (volume / n.max(1) as f64).powf(1.0 / dim as f64);
+    let median = |v: &[f64]| -> Option<f64> {
+        let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied()
+    };
+    let rho = median(initial.density())?;
+    let p = median(initial.values(crate::frame::PRESSURE.name)?)?;
+    let gamma = initial_gamma(initial, rho, p)?;
+    Some(FitWindow { dim, spacing, half_side, sound_speed: (gamma * p / rho).sqrt() })
+}
+
+/// gamma of the ambient gas from u = P / ((gamma - 1) rho) of the median particle.
+fn initial_gamma(initial: &Frame, rho: f64, p: f64) -> Option<f64> {
+    let u = initial.values(crate::frame::U.name)?;
+    let mut u: Vec<f64> = u.to_vec();
+    u.sort_by(f64::total_cmp);
+    let u = *u.get(u.len() / 2)?;
+    (u > 0.0 && rho > 0.0).then(|| 1.0 + p / (rho * u))
 }
 
 /// Judges `m` against `b`: `None` if every bound holds, else what failed.
@@ -184,6 +246,7 @@ pub fn judge(m: &Metrics, b: &Bounds) -> Option<String> {
     check("l1_velocity", m.l1_velocity, b.l1_velocity);
     check("front_radius_rel_err", m.front_radius_rel_err, b.front_radius_rel_err);
     check("energy_rel_err", m.energy_rel_err, b.energy_rel_err);
+    check("fitted energy (yield) error", m.energy_fit_rel_err, b.energy_fit_rel_err);
     let p_bound = MOMENTUM_REL_BOUND * m.momentum_scale;
     check("momentum_abs_err", m.momentum_abs_err, Some(p_bound));
     (!failed.is_empty()).then(|| failed.join("; "))
@@ -236,8 +299,13 @@ mod tests {
 
     #[test]
     fn judge_names_what_failed() {
-        let b =
-            Bounds { l1_density: Some(0.01), l1_velocity: None, front_radius_rel_err: Some(0.1), energy_rel_err: None };
+        let b = Bounds {
+            l1_density: Some(0.01),
+            l1_velocity: None,
+            front_radius_rel_err: Some(0.1),
+            energy_rel_err: None,
+            energy_fit_rel_err: None,
+        };
         let m = Metrics {
             l1_density: Some(0.02),
             front_radius_rel_err: None,

@@ -3,13 +3,15 @@
 
 use serde::Serialize;
 
-use super::cases::select;
+use super::cases::{JOULES_PER_KILOTON, select};
 use super::metrics::{MOMENTUM_REL_BOUND, ObservedOrders};
 use super::runner::{Outcome, convergence, observed_orders, run_case};
 use crate::error::{Error, Result};
 use crate::solver::RunOptions;
 
-/// One line of `blastwave verify --json` (DESIGN 10: exactly these keys).
+/// One line of `blastwave verify --json` (DESIGN 10: exactly these keys, and, extended
+/// compatibly after them, `yield_kt` on the lines of the cases that fit a blast energy:
+/// trinity-3d).
 #[derive(Clone, Debug, Serialize)]
 pub struct JsonLine<'a> {
     /// Case name.
@@ -36,6 +38,9 @@ pub struct JsonLine<'a> {
     pub momentum_abs_err: Option<f64>,
     /// Whether every bound holds.
     pub pass: bool,
+    /// The blast energy fitted to the shock radii, in kilotons of TNT (trinity-3d only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub yield_kt: Option<f64>,
 }
 
 impl Outcome {
@@ -56,6 +61,7 @@ impl Outcome {
             energy_rel_err: finite(m.energy_rel_err),
             momentum_abs_err: finite(m.momentum_abs_err),
             pass: self.pass,
+            yield_kt: finite(m.fitted_energy).map(|e| e / JOULES_PER_KILOTON),
         }
     }
 }
@@ -112,6 +118,22 @@ pub fn table_row(o: &Outcome) -> String {
     )
 }
 
+/// The line under a row of a case that fits a blast energy: the yield against the deposited
+/// energy (in kilotons of TNT: the case is in SI units); `None` for the other cases.
+pub fn yield_row(o: &Outcome) -> Option<String> {
+    let m = &o.metrics;
+    let fitted = m.fitted_energy?;
+    let err = m.energy_fit_rel_err.map(|e| format!(" ({:+.1}%", 100.0 * e)).unwrap_or_default();
+    let bound = o.bounds.energy_fit_rel_err.map(|b| format!(", bound {:.0}%)", 100.0 * b)).unwrap_or_else(|| {
+        if err.is_empty() { String::new() } else { ")".into() }
+    });
+    Some(format!(
+        "{:<12} fitted yield {:.2} kt = {fitted:.3e} J{err}{bound}, from the shock radii by the Sedov law",
+        o.case,
+        fitted / JOULES_PER_KILOTON
+    ))
+}
+
 /// One line of the convergence summary of a case.
 pub fn orders_row(case: &str, o: &ObservedOrders) -> String {
     let f = |x: Option<f64>| x.map(|v| format!("{v:+.2}")).unwrap_or_else(|| "-".into());
@@ -160,6 +182,9 @@ pub fn command(
                 }
             } else {
                 writeln!(out, "{}", table_row(o)).map_err(io)?;
+                if let Some(line) = yield_row(o) {
+                    writeln!(out, "{line}").map_err(io)?;
+                }
             }
             out.flush().map_err(io)?;
         }

@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use super::cases::{Bounds, Case};
+use super::cases::{Bounds, Case, Front};
 use super::metrics::{self, Metrics, ObservedOrders, observed_order};
 use crate::cputime::process_cpu_seconds;
 use crate::driver;
@@ -89,7 +89,8 @@ pub fn run_scene(case: &Case, scene: &Scene, opts: &RunOptions) -> Outcome {
     let setup_wall = started.elapsed().as_secs_f64();
     let initial = sim.frame();
     let restarted = Instant::now();
-    let result = driver::run_to_end(sim.as_mut());
+    let mut track = ShockTrack { wanted: matches!(case.front, Front::SedovLaw { .. }), radii: Vec::new() };
+    let result = driver::run(sim.as_mut(), &mut [&mut track], &|| false);
     let wall = setup_wall + restarted.elapsed().as_secs_f64();
     let cpu = process_cpu_seconds() - cpu0;
     if let Err(e) = result {
@@ -106,7 +107,7 @@ pub fn run_scene(case: &Case, scene: &Scene, opts: &RunOptions) -> Outcome {
     }
     let last = sim.frame();
     let (e0, e1) = (initial.diagnostics.total, last.diagnostics.total);
-    let m = metrics::metrics(case, exact.as_ref(), &initial, &last, e0, e1);
+    let m = metrics::metrics(case, exact.as_ref(), &initial, &last, e0, e1, &track.radii);
     let reason = metrics::judge(&m, &bounds);
     Outcome {
         case: case.name.to_string(),
@@ -120,6 +121,24 @@ pub fn run_scene(case: &Case, scene: &Scene, opts: &RunOptions) -> Outcome {
         bounds,
         pass: reason.is_none(),
         reason,
+    }
+}
+
+/// Records the shock radius (density peak) of every step, for the cases that fit the Sedov law.
+struct ShockTrack {
+    wanted: bool,
+    radii: Vec<(f64, f64)>,
+}
+
+impl driver::Observer for ShockTrack {
+    fn wants_frame(&self, step: u64, _last: bool) -> bool {
+        self.wanted && step > 0
+    }
+    fn observe(&mut self, _sim: &dyn crate::solver::Sim, frame: Option<&crate::frame::Frame>) -> crate::Result<()> {
+        if let Some(r) = frame.and_then(crate::analysis::shock::shock_radius) {
+            self.radii.push((frame.map_or(0.0, |f| f.time()), r));
+        }
+        Ok(())
     }
 }
 
