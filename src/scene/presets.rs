@@ -22,6 +22,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("sedov-3d", "Sedov–Taylor blast in 3D on a 32^3 lattice; exact shock radius 0.4585 at t = 0.1"),
     ("gas-ellipse-2d", "Dyson's exact asymmetric explosion: a polytropic ellipse (1 x 0.5) that ends elongated the other way"),
     ("gas-ellipsoid-3d", "Dyson's exact asymmetric explosion in 3D: a polytropic ellipsoid with semi-axes 1, 0.75, 0.5"),
+    ("sedov-3d-glass", "sedov-3d on a relaxed glass instead of the lattice (the peers' Sedov initial conditions)"),
     ("trinity-3d", "the 1945 Trinity test in SI units: 20 kt in air, against Taylor's measured fireball radii"),
 ];
 
@@ -226,6 +227,13 @@ pub fn preset(name: &str) -> Option<Scene> {
         "sedov-3d" => sedov(3, 1.0 / 32.0),
         "gas-ellipse-2d" => dyson(name, &[1.0, 0.5], ELLIPSE_2D_SPACING),
         "gas-ellipsoid-3d" => dyson(name, &[1.0, 0.75, 0.5], ELLIPSOID_3D_SPACING),
+        "sedov-3d-glass" => {
+            let mut s = sedov(3, 1.0 / 32.0);
+            s.name = name.into();
+            s.description = PRESETS.iter().find(|p| p.0 == name).map(|p| p.1.to_string()).unwrap_or_default();
+            s.regions[0].layout = Layout::Glass { spacing: 1.0 / 32.0 };
+            s
+        }
         "trinity-3d" => trinity(),
         "vacuum-1d" => scene(
             name,

@@ -196,6 +196,15 @@ pub const CASES: &[Case] = &[
     },
     // MEASURE
     Case {
+        name: "sedov-3d-glass",
+        dim: 3,
+        front: Front::DensityPeak,
+        region: Region::Within(0.5),
+        bounds: bounds(0.22, 0.38, Some(5e-2), 3e-3),
+        orders: orders(0.0, 0.0, 0.0, 0.0),
+    },
+    // MEASURE
+    Case {
         name: "trinity-3d",
         dim: 3,
         front: Front::SedovLaw { at: TRINITY_COMPARE_AT_S },
@@ -299,6 +308,7 @@ mod tests {
                 "sedov-3d",
                 "gas-ellipse-2d",
                 "gas-ellipsoid-3d",
+                "sedov-3d-glass",
                 "trinity-3d"
             ]
         );
