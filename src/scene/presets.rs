@@ -4,7 +4,7 @@
 use super::{Blast, ExactSpec, Layout, MeasuredRadii, RadialProfile, Region, Scene, Shape, Units};
 use crate::kernel::KernelKind;
 use crate::physics::schemes::{modern, original};
-use crate::physics::{Eos, Integrator, Physics, SchemeSpec, Switch, Viscosity};
+use crate::physics::{Eos, Integrator, Physics, SchemeSpec, Stepping, Switch, Viscosity};
 
 /// Every preset: (name, one-line description).
 pub const PRESETS: &[(&str, &str)] = &[
@@ -49,6 +49,7 @@ fn seed_physics() -> Physics {
             relaxation: 0.05,
             reset_every: 0,
         }),
+        stepping: Stepping::Global,
     }
 }
 
@@ -74,6 +75,7 @@ pub fn modern_physics(gamma: f64, conductivity: f64) -> Physics {
             tolerance: 1e-4,
             conductivity,
         }),
+        stepping: Stepping::Global,
     }
 }
 
