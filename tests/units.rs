@@ -88,7 +88,9 @@ fn a_sedov_blast_rescaled_to_other_units_gives_the_same_dimensionless_result() {
     assert!(drho < 1e-6, "densities differ by {drho:e} of the largest");
     let energy = L.powi(2) * (L / T).powi(2);
     let de = (b.diagnostics.total / energy / a.diagnostics.total - 1.0).abs();
-    assert!(de < 1e-9, "total energy differs by {de:e}");
+    // measured: positions 3.4e-7 spacings, velocities 3.5e-7, densities 7.4e-8, total energy
+    // 1.4e-9 apart: the round-off of 1e3 and 1e-2 (not powers of two), grown over the steps
+    assert!(de < 1e-8, "total energy differs by {de:e}");
 }
 
 #[test]

@@ -31,7 +31,7 @@ use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
 use crate::neighbours::Point;
 use crate::physics::schemes::modern;
-use crate::physics::{Eos, Integrator, Physics, SchemeSpec, Viscosity};
+use crate::physics::{Eos, Integrator, Physics, SchemeSpec, Stepping, Viscosity};
 use crate::solver::{RunOptions, Sim, Simulation};
 use crate::space::{DVec2, DVec3, V1};
 
@@ -153,6 +153,7 @@ fn relaxation_scene(dim: usize, n: [usize; 3], seed: u64) -> Scene {
         force_factor: 0.25,
         energy_factor: 0.3,
         scheme: SchemeSpec::Modern(modern::Params { viscosity: Viscosity::None, tolerance: 1e-4, conductivity: 0.0 }),
+        stepping: Stepping::Global,
     };
     Scene {
         name: "glass".into(),
