@@ -124,7 +124,8 @@ mod tests {
         let law = |e: f64| move |t: f64| (e * t * t).powf(0.2);
         let track: Vec<(f64, f64)> = (1..400).map(|k| k as f64 * 0.5).map(|t| (t, 0.99 * law(1.0)(t))).collect();
         let fit = fit_energy(&track, &WINDOW, law(1.0), 1.0).ok_or("no fit")?;
-        assert!((fit.energy - 0.99f64.powi(5)).abs() < 1e-9, "{fit:?}");
+        // to the error of the linear interpolation of the track (5e-6 here: samples 0.5 apart)
+        assert!((fit.energy / 0.99f64.powi(5) - 1.0).abs() < 1e-4, "{fit:?}");
         Ok(())
     }
 

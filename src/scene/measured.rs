@@ -66,10 +66,18 @@ mod tests {
         assert_eq!(p.len(), 25);
         assert_eq!(p[0], (0.10e-3, 11.1));
         assert_eq!(p[24], (62.0e-3, 185.0));
-        // the law Taylor fitted: R^5 / t^2 nearly constant (E/rho within a factor 2 over 600x in t)
-        let k: Vec<f64> = p.iter().map(|(t, r)| r.powi(5) / (t * t)).collect();
+        // the law Taylor fitted, R ~ t^(2/5): the least-squares slope of ln R on ln t is 0.406
+        let n = p.len() as f64;
+        let (x, y): (Vec<f64>, Vec<f64>) = p.iter().map(|(t, r)| (t.ln(), r.ln())).unzip();
+        let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+        let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
+        let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+        assert!((sxy / sxx - 0.4).abs() < 0.01, "slope {}", sxy / sxx);
+        // R^5 / t^2 (E / rho up to xi0^5) within a factor 1.5 from 0.38 ms on (5.5e13 to 7.8e13);
+        // the first two photographs (0.10 and 0.24 ms) lie below it, the first by a factor 4
+        let k: Vec<f64> = p[2..].iter().map(|(t, r)| r.powi(5) / (t * t)).collect();
         let (lo, hi) = k.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
-        assert!(hi / lo < 2.0, "{lo:e} .. {hi:e}");
+        assert!(hi / lo < 1.5, "{lo:e} .. {hi:e}");
         Ok(())
     }
 
