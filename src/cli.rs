@@ -83,7 +83,7 @@ enum Command {
     /// Compare each verification case with its exact solution; exit 0 only if all pass.
     Verify {
         /// Cases (default: all): gas-ball-1d|2d|3d, vacuum-1d, sod-1d, sedov-2d, sedov-3d, gas-ellipse-2d,
-        /// gas-ellipsoid-3d, trinity-3d.
+        /// gas-ellipsoid-3d, sedov-3d-glass, trinity-3d.
         cases: Vec<String>,
         /// About this many particles (default: the preset's resolution).
         #[arg(long, value_name = "N")]
