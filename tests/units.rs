@@ -40,10 +40,14 @@ fn rescaled(s: &Scene) -> Scene {
                 center.iter_mut().for_each(|x| *x *= L);
                 *radius *= L;
             }
-            Shape::Ellipsoid { center, semi_axes } => center.iter_mut().chain(semi_axes.iter_mut()).for_each(|x| *x *= L),
+            Shape::Ellipsoid { center, semi_axes } => {
+                center.iter_mut().chain(semi_axes.iter_mut()).for_each(|x| *x *= L)
+            }
         }
         match &mut region.layout {
-            blastwave::scene::Layout::Lattice { spacing } | blastwave::scene::Layout::Glass { spacing } => *spacing *= L,
+            blastwave::scene::Layout::Lattice { spacing } | blastwave::scene::Layout::Glass { spacing } => {
+                *spacing *= L
+            }
             blastwave::scene::Layout::Random { .. } => {}
         }
         region.velocity.iter_mut().for_each(|x| *x *= v);

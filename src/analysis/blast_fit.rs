@@ -77,7 +77,7 @@ pub fn fit_energy(
 ) -> Option<SedovFit> {
     let inside: Vec<&(f64, f64)> = track.iter().filter(|(t, r)| window.contains(*t, *r)).collect();
     let (first, last) = (inside.first()?.0, inside.last()?.0);
-    if !(last > first) {
+    if last.partial_cmp(&first) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let (l0, l1) = (first.ln(), last.ln());

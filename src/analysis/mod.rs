@@ -69,7 +69,7 @@ impl Aabb {
 pub fn second_moments(frame: &Frame) -> [f64; 3] {
     let (pos, mass) = (&frame.positions, &frame.masses);
     let total: f64 = mass.iter().sum();
-    if !(total > 0.0) {
+    if total.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return [0.0; 3];
     }
     let mut c = [0.0; 3];

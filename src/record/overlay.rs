@@ -135,7 +135,14 @@ impl Overlay {
     }
 
     /// The outline, the semi-axes and the measured radii reached by `frame`.
-    pub(super) fn log(&mut self, exact: Option<&dyn Exact>, blast: bool, frame: &Frame, time: &TimePoint, row: Row<'_>) {
+    pub(super) fn log(
+        &mut self,
+        exact: Option<&dyn Exact>,
+        blast: bool,
+        frame: &Frame,
+        time: &TimePoint,
+        row: Row<'_>,
+    ) {
         let t = frame.time();
         if let Some(exact) = exact {
             self.log_outline(exact, t, time, row);
@@ -203,7 +210,9 @@ mod tests {
     use rerun::external::re_log_types::EntityPathPart;
 
     fn path(rel: &str) -> EntityPath {
-        EntityPath::new(std::iter::once(EntityPathPart::new("s")).chain(rel.split('/').map(EntityPathPart::new)).collect())
+        EntityPath::new(
+            std::iter::once(EntityPathPart::new("s")).chain(rel.split('/').map(EntityPathPart::new)).collect(),
+        )
     }
 
     #[test]

@@ -804,8 +804,11 @@ impl SceneRecorder {
         };
         // a speed that is not a function of the coordinate (Dyson) is drawn as the band between
         // its slowest and fastest exact values, against the particles' speeds
-        let band: Option<(Vec<f64>, Vec<f64>)> =
-            exact_r.iter().map(|&x| at.speed_range(x)).collect::<Option<Vec<(f64, f64)>>>().map(|v| v.into_iter().unzip());
+        let band: Option<(Vec<f64>, Vec<f64>)> = exact_r
+            .iter()
+            .map(|&x| at.speed_range(x))
+            .collect::<Option<Vec<(f64, f64)>>>()
+            .map(|v| v.into_iter().unzip());
         for (q, paths) in Quantity::ALL.iter().zip(&self.paths.profiles) {
             let values = match (q, &band) {
                 (Quantity::Velocity, Some(_)) => frame.values(frame::SPEED.name).map(<[f64]>::to_vec),

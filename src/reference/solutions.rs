@@ -198,7 +198,9 @@ impl DysonAt {
     /// The slowest and fastest expansion rates da_k/dt of the present axes.
     fn rates(&self) -> (f64, f64) {
         let dim = self.0.ellipsoid.dim();
-        self.0.semi_axis_rates[..dim].iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(*r), b.max(*r)))
+        self.0.semi_axis_rates[..dim]
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(*r), b.max(*r)))
     }
 }
 
@@ -208,8 +210,7 @@ impl ExactAt for DysonAt {
     fn state(&self, x: f64) -> ExactState {
         let s = x.abs();
         let e = &self.0.ellipsoid;
-        let density =
-            if s < 1.0 { self.0.central_density * (1.0 - s * s).powf(e.polytropic_index()) } else { 0.0 };
+        let density = if s < 1.0 { self.0.central_density * (1.0 - s * s).powf(e.polytropic_index()) } else { 0.0 };
         let velocity = if s < 1.0 { s * self.rates().1 } else { 0.0 };
         ExactState { density, velocity, pressure: e.k() * density.powf(e.gamma()) }
     }
@@ -272,8 +273,11 @@ mod tests {
         let p = [0.5 * a[0], 0.0, 0.0];
         assert!((at.coordinate(&p).expect("s") - 0.5).abs() < 1e-12);
         let rho = at.density(0.5);
-        assert!((rho / exact::DysonEllipsoid::new(5.0 / 3.0, 0.6, 1.0, &[1.0, 0.5]).expect("e").density(&p, 1.0) - 1.0)
-            .abs() < 1e-9);
+        assert!(
+            (rho / exact::DysonEllipsoid::new(5.0 / 3.0, 0.6, 1.0, &[1.0, 0.5]).expect("e").density(&p, 1.0) - 1.0)
+                .abs()
+                < 1e-9
+        );
         let v = at.velocity_at(&[0.0, 0.5 * a[1], 0.0]).expect("v");
         let (lo, hi) = at.speed_range(0.5).expect("range");
         assert!(v[0] == 0.0 && v[1] >= lo - 1e-12 && v[1] <= hi + 1e-12, "{v:?} in {lo}..{hi}");

@@ -138,7 +138,8 @@ fn relaxation_scene(dim: usize, n: [usize; 3], seed: u64) -> Scene {
     let w = WALL_LAYERS as f64;
     let upper: Vec<f64> = (0..dim).map(|k| n[k] as f64).collect();
     let count: u64 = (0..dim).map(|k| n[k] as u64).product();
-    let region = |shape, layout| Region { shape, layout, density: 1.0, profile: None, velocity: Vec::new(), pressure: None };
+    let region =
+        |shape, layout| Region { shape, layout, density: 1.0, profile: None, velocity: Vec::new(), pressure: None };
     let wall = region(
         Shape::Box { min: vec![-w; dim], max: upper.iter().map(|u| u + w).collect() },
         Layout::Lattice { spacing: 1.0 },
@@ -225,7 +226,9 @@ fn interior_scatter<V: Point>(sim: &Simulation<V>, dim: usize, n: [usize; 3], n_
     let rho: Vec<f64> = sim
         .particles
         .iter()
-        .filter(|p| p.id as usize >= n_wall && (0..dim).all(|k| p.pos.get(k) > AWAY && p.pos.get(k) < n[k] as f64 - AWAY))
+        .filter(|p| {
+            p.id as usize >= n_wall && (0..dim).all(|k| p.pos.get(k) > AWAY && p.pos.get(k) < n[k] as f64 - AWAY)
+        })
         .map(|p| p.rho)
         .collect();
     if rho.len() < 2 {
@@ -265,7 +268,10 @@ fn read_cache(file: &Path, dim: usize, key: u64) -> Option<Vec<[f64; 3]>> {
     let word = |at: usize| -> Option<u64> { Some(u64::from_le_bytes(bytes.get(at..at + 8)?.try_into().ok()?)) };
     let (k, d, count) = (word(8)?, word(16)?, word(24)? as usize);
     let payload_end = header + count.checked_mul(8 * dim)?;
-    if k != key || d != dim as u64 || bytes.len() != payload_end + 8 || word(payload_end)? != fnv1a(&bytes[..payload_end])
+    if k != key
+        || d != dim as u64
+        || bytes.len() != payload_end + 8
+        || word(payload_end)? != fnv1a(&bytes[..payload_end])
     {
         return None;
     }
@@ -295,7 +301,11 @@ fn write_cache(file: &Path, dim: usize, key: u64, pts: &[[f64; 3]]) -> std::io::
     let sum = fnv1a(&bytes);
     bytes.extend_from_slice(&sum.to_le_bytes());
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_nanos()).unwrap_or(0);
-    let tmp = dir.join(format!(".{}.tmp-{}-{nanos}", file.file_name().and_then(|s| s.to_str()).unwrap_or("glass"), std::process::id()));
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}-{nanos}",
+        file.file_name().and_then(|s| s.to_str()).unwrap_or("glass"),
+        std::process::id()
+    ));
     std::fs::write(&tmp, &bytes)?;
     std::fs::rename(&tmp, file).inspect_err(|_| {
         let _ = std::fs::remove_file(&tmp);

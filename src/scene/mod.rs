@@ -356,7 +356,9 @@ impl Scene {
         if let Some(m) = self.blast.as_ref().and_then(|b| b.measured) {
             let (length, time) = m.units();
             check(self.units.as_ref().is_some_and(|u| u.length == length && u.time == time), "blast.measured", || {
-                format!("is in {length} and {time}: the scene needs [units] with length = \"{length}\" and time = \"{time}\"")
+                format!(
+                    "is in {length} and {time}: the scene needs [units] with length = \"{length}\" and time = \"{time}\""
+                )
             })?;
         }
         check(self.estimated_particles() >= 0.5, "region", || {

@@ -20,8 +20,14 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("sod-1d", "Sod's shock tube (ideal gas): shock, contact and rarefaction against the exact Riemann solution"),
     ("sedov-2d", "Sedov–Taylor blast in 2D: energy 1 at the centre of a uniform gas; exact self-similar solution"),
     ("sedov-3d", "Sedov–Taylor blast in 3D on a 32^3 lattice; exact shock radius 0.4585 at t = 0.1"),
-    ("gas-ellipse-2d", "Dyson's exact asymmetric explosion: a polytropic ellipse (1 x 0.5) that ends elongated the other way"),
-    ("gas-ellipsoid-3d", "Dyson's exact asymmetric explosion in 3D: a polytropic ellipsoid with semi-axes 1, 0.75, 0.5"),
+    (
+        "gas-ellipse-2d",
+        "Dyson's exact asymmetric explosion: a polytropic ellipse (1 x 0.5) that ends elongated the other way",
+    ),
+    (
+        "gas-ellipsoid-3d",
+        "Dyson's exact asymmetric explosion in 3D: a polytropic ellipsoid with semi-axes 1, 0.75, 0.5",
+    ),
     ("sedov-3d-glass", "sedov-3d on a relaxed glass instead of the lattice (the peers' Sedov initial conditions)"),
     ("trinity-3d", "the 1945 Trinity test in SI units: 20 kt in air, against Taylor's measured fireball radii"),
 ];
@@ -185,11 +191,7 @@ fn trinity() -> Scene {
     let mut s = scene("trinity-3d", 3, TRINITY_T_END, vec![r], Some(exact));
     // the modern scheme of sedov-3d (with its conductivity)
     s.physics = modern_physics(TRINITY_GAMMA, 0.5);
-    s.blast = Some(Blast {
-        energy: TRINITY_ENERGY_J,
-        center: vec![0.0; 3],
-        measured: Some(MeasuredRadii::Taylor1950),
-    });
+    s.blast = Some(Blast { energy: TRINITY_ENERGY_J, center: vec![0.0; 3], measured: Some(MeasuredRadii::Taylor1950) });
     s.units = Some(Units::default());
     s
 }

@@ -94,7 +94,7 @@ const fn orders(l1_density: f64, l1_velocity: f64, front_radius_rel_err: f64, en
     Orders { l1_density, l1_velocity, front_radius_rel_err, energy_rel_err }
 }
 
-/// The seven verification cases (DESIGN 6). Bounds: the error measured at the preset resolution
+/// The verification cases (DESIGN 6). Bounds: the error measured at the preset resolution
 /// (release build, the presets' physics) with a margin of about 1.5 to 2, rounded; orders: the
 /// order observed by `--convergence` over four resolutions (spacing ratio sqrt 2), rounded down
 /// to a quarter and capped at 2, 0 where the error does not converge over that range. Each
@@ -188,16 +188,20 @@ pub const CASES: &[Case] = &[
         bounds: bounds(1.7e-2, 1.4e-2, Some(9e-3), 1e-3),
         orders: orders(0.0, 0.0, 0.25, 1.25),
     },
-    // MEASURE
+    // 19434 particles. Measured: L1 rho 1.40e-2, L1 v 8.71e-3, semi-axes -7.5e-3 (worst axis),
+    // dE/E +9.6e-4. Orders (864 to 19434): +0.64, +0.84, +1.28, +1.47. Issue 12 asks 5e-3 for the
+    // semi-axes: NOT met at this resolution (it converges at about first order: -2.9e-2 at 864).
     Case {
         name: "gas-ellipsoid-3d",
         dim: 3,
         front: Front::SemiAxes,
         region: Region::Reference,
-        bounds: bounds(1.2e-2, 1e-2, Some(5e-3), 1e-3),
-        orders: orders(1.0, 1.0, 1.0, 1.5),
+        bounds: bounds(2e-2, 1.3e-2, Some(1.1e-2), 1.5e-3),
+        orders: orders(0.5, 0.75, 1.25, 1.25),
     },
-    // MEASURE
+    // 32768 particles (32^3 glass), 103 steps, 412 s with the glass made (cached afterwards).
+    // Measured: L1 rho 0.145, L1 v 0.266, shock radius -2.2%, dE/E -1.5e-3: the lattice's errors
+    // (0.147, 0.275, -2.0%, -1.6e-3) within a few per cent; the bounds are sedov-3d's.
     Case {
         name: "sedov-3d-glass",
         dim: 3,

@@ -124,9 +124,11 @@ pub fn yield_row(o: &Outcome) -> Option<String> {
     let m = &o.metrics;
     let fitted = m.fitted_energy?;
     let err = m.energy_fit_rel_err.map(|e| format!(" ({:+.1}%", 100.0 * e)).unwrap_or_default();
-    let bound = o.bounds.energy_fit_rel_err.map(|b| format!(", bound {:.0}%)", 100.0 * b)).unwrap_or_else(|| {
-        if err.is_empty() { String::new() } else { ")".into() }
-    });
+    let bound = o
+        .bounds
+        .energy_fit_rel_err
+        .map(|b| format!(", bound {:.0}%)", 100.0 * b))
+        .unwrap_or_else(|| if err.is_empty() { String::new() } else { ")".into() });
     Some(format!(
         "{:<12} fitted yield {:.2} kt = {fitted:.3e} J{err}{bound}, from the shock radii by the Sedov law",
         o.case,
