@@ -194,7 +194,7 @@ pub fn metrics(
 }
 
 /// The Sedov-law energy fitted to `track` (time, shock radius) over the window of
-/// [`analysis::blast_fit`], whose spacing, box and ambient sound speed come from the `initial`
+/// [`crate::analysis::blast_fit`], whose spacing, box and ambient sound speed come from the `initial`
 /// state (the median pressure and density of its particles are the ambient gas's).
 pub fn sedov_fit(reference: &dyn Exact, initial: &Frame, track: &[(f64, f64)]) -> Option<SedovFit> {
     let window = fit_window(initial)?;
