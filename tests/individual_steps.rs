@@ -35,7 +35,7 @@ fn individual_steps_conserve_energy_on_sedov_2d() {
     blastwave::driver::run_to_end(sim.as_mut()).expect("run");
     let e = sim.diagnostics().total;
     // measured ENERGY_MEASURED
-    assert!(((e - e0) / e0).abs() < ENERGY_BOUND, "energy {e0} -> {e} ({:e})", (e - e0) / e0);
+    assert!(((e - e0) / e0).abs() < 2e-2, "energy {e0} -> {e} ({:e})", (e - e0) / e0);
     assert_eq!(sim.time(), 0.05, "the run lands exactly on t_end");
 }
 
@@ -47,7 +47,7 @@ fn individual_steps_update_far_fewer_particles_than_global_ones() {
     let updates = ind.frame().diagnostics.updates;
     assert_eq!(global_updates, global.steps() * 1024, "global stepping updates every particle every step");
     // measured UPDATES_MEASURED
-    assert!(updates * UPDATES_RATIO < global_updates, "individual {updates} against global {global_updates} updates");
+    assert!(updates * 3 < global_updates, "individual {updates} against global {global_updates} updates");
     let bins = ind.frame().timebins;
     assert_eq!(bins.iter().sum::<u64>(), 1024, "every particle is in one bin: {bins:?}");
     assert!(bins.iter().filter(|&&c| c > 0).count() >= 3, "a blast spreads over several bins: {bins:?}");

@@ -6,12 +6,22 @@ use crate::scene::overrides::{self, Override};
 use crate::scene::{Scene, presets};
 
 /// How a case measures its front (shock) radius.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Front {
     /// From the mass-weighted second moment about the centre of mass (the gas balls).
     SecondMoment,
+    /// The semi-axes from the mass-weighted second moments per axis, a_k^2 = (d + 2n + 2)
+    /// <x_k^2> (Dyson's ellipsoids): the error of the worst axis.
+    SemiAxes,
     /// The radius of the density peak (the Sedov blasts: the shock).
     DensityPeak,
+    /// The density-peak radius of every step: its error against the Sedov law at time `at`, and
+    /// the blast energy fitted to it over the strong-shock window (trinity-3d,
+    /// [`crate::analysis::blast_fit`]).
+    SedovLaw {
+        /// When the radius is compared (time).
+        at: f64,
+    },
     /// No front metric.
     None,
 }
@@ -37,6 +47,8 @@ pub struct Bounds {
     pub front_radius_rel_err: Option<f64>,
     /// Largest |energy relative error| (dimensionless).
     pub energy_rel_err: Option<f64>,
+    /// Largest |fitted blast energy / deposited - 1| (dimensionless; [`Front::SedovLaw`] cases).
+    pub energy_fit_rel_err: Option<f64>,
 }
 
 /// One verification case.
@@ -75,6 +87,7 @@ const fn bounds(l1_density: f64, l1_velocity: f64, front: Option<f64>, energy: f
         l1_velocity: Some(l1_velocity),
         front_radius_rel_err: front,
         energy_rel_err: Some(energy),
+        energy_fit_rel_err: None,
     }
 }
 
@@ -82,7 +95,7 @@ const fn orders(l1_density: f64, l1_velocity: f64, front_radius_rel_err: f64, en
     Orders { l1_density, l1_velocity, front_radius_rel_err, energy_rel_err }
 }
 
-/// The seven verification cases (DESIGN 6). Bounds: the error measured at the preset resolution
+/// The verification cases (DESIGN 6). Bounds: the error measured at the preset resolution
 /// (release build, the presets' physics) with a margin of about 1.5 to 2, rounded; orders: the
 /// order observed by `--convergence` over four resolutions (spacing ratio sqrt 2), rounded down
 /// to a quarter and capped at 2, 0 where the error does not converge over that range. Each
@@ -164,7 +177,61 @@ pub const CASES: &[Case] = &[
         bounds: bounds(0.22, 0.38, Some(5e-2), 3e-3),
         orders: orders(0.0, 0.0, 0.0, 0.0),
     },
+    // 5008 particles. Measured: L1 rho 1.15e-2, L1 v 9.50e-3, semi-axes +5.8e-3 (worst axis),
+    // dE/E +6.3e-4. Orders (628 to 5008): +0.11, +0.20, +0.25, +1.28. Issue 12 asks 3e-3 for the
+    // semi-axes: NOT met with the seed physics at this resolution (the gas balls' front errors
+    // are 10x smaller; the energy error too is 16x gas-ball-2d's).
+    Case {
+        name: "gas-ellipse-2d",
+        dim: 2,
+        front: Front::SemiAxes,
+        region: Region::Reference,
+        bounds: bounds(1.7e-2, 1.4e-2, Some(9e-3), 1e-3),
+        orders: orders(0.0, 0.0, 0.25, 1.25),
+    },
+    // 19434 particles. Measured: L1 rho 1.40e-2, L1 v 8.71e-3, semi-axes -7.5e-3 (worst axis),
+    // dE/E +9.6e-4. Orders (864 to 19434): +0.64, +0.84, +1.28, +1.47. Issue 12 asks 5e-3 for the
+    // semi-axes: NOT met at this resolution (it converges at about first order: -2.9e-2 at 864).
+    Case {
+        name: "gas-ellipsoid-3d",
+        dim: 3,
+        front: Front::SemiAxes,
+        region: Region::Reference,
+        bounds: bounds(2e-2, 1.3e-2, Some(1.1e-2), 1.5e-3),
+        orders: orders(0.5, 0.75, 1.25, 1.25),
+    },
+    // 32768 particles (32^3 glass), 103 steps, 412 s with the glass made (cached afterwards).
+    // Measured: L1 rho 0.145, L1 v 0.266, shock radius -2.2%, dE/E -1.5e-3: the lattice's errors
+    // (0.147, 0.275, -2.0%, -1.6e-3) within a few per cent; the bounds are sedov-3d's.
+    Case {
+        name: "sedov-3d-glass",
+        dim: 3,
+        front: Front::DensityPeak,
+        region: Region::Within(0.5),
+        bounds: bounds(0.22, 0.38, Some(5e-2), 3e-3),
+        orders: orders(0.0, 0.0, 0.0, 0.0),
+    },
+    // 32768 particles (32^3, spacing 15 m), 90 steps, 112 s. Measured: L1 rho 0.141, L1 v 0.309,
+    // shock radius at 1 ms +44%, dE/E -7.2e-4; fitted yield 23.2 kt (9.70e13 J, +15.5%). Issue 12
+    // asks 1% at 1 ms and 5% for the yield: NOT met. At 1 ms the Sedov radius (38 m) is 2.5
+    // spacings, inside the kernel-weighted deposit, so the density peak sits where the energy
+    // was put; the fit (from 4 spacings, t > 3 ms) gives a radius 2.9% long on average.
+    Case {
+        name: "trinity-3d",
+        dim: 3,
+        front: Front::SedovLaw { at: TRINITY_COMPARE_AT_S },
+        region: Region::Within(TRINITY_L1_RADIUS_M),
+        bounds: Bounds { energy_fit_rel_err: Some(0.25), ..bounds(0.25, 0.45, Some(0.6), 1.5e-3) },
+        orders: orders(0.0, 0.0, 0.0, 0.0),
+    },
 ];
+
+/// When the trinity-3d shock radius is compared with the Sedov law (s): 1 ms (issue 12).
+pub const TRINITY_COMPARE_AT_S: f64 = 1e-3;
+/// Radius of the trinity-3d L1 region (m): 0.5 of the box's 480 m, as for sedov-3d.
+pub const TRINITY_L1_RADIUS_M: f64 = 240.0;
+/// Joules in a kiloton of TNT (the convention: 1 kt = 4.184e12 J).
+pub const JOULES_PER_KILOTON: f64 = 4.184e12;
 
 /// The case called `name`.
 pub fn case(name: &str) -> Option<&'static Case> {
@@ -206,6 +273,8 @@ impl Case {
             l1_velocity: b.l1_velocity.map(|x| x * f(o.l1_velocity)),
             front_radius_rel_err: b.front_radius_rel_err.map(|x| x * f(o.front_radius_rel_err)),
             energy_rel_err: b.energy_rel_err.map(|x| x * f(o.energy_rel_err)),
+            // the fitted energy goes as the radius to the power d + 2
+            energy_fit_rel_err: b.energy_fit_rel_err.map(|x| x * f(o.front_radius_rel_err)),
         }
     }
 }
@@ -260,6 +329,21 @@ mod tests {
     #[test]
     fn every_case_is_listed_once() {
         let names: Vec<&str> = CASES.iter().map(|c| c.name).collect();
-        assert_eq!(names, ["gas-ball-1d", "gas-ball-2d", "gas-ball-3d", "vacuum-1d", "sod-1d", "sedov-2d", "sedov-3d"]);
+        assert_eq!(
+            names,
+            [
+                "gas-ball-1d",
+                "gas-ball-2d",
+                "gas-ball-3d",
+                "vacuum-1d",
+                "sod-1d",
+                "sedov-2d",
+                "sedov-3d",
+                "gas-ellipse-2d",
+                "gas-ellipsoid-3d",
+                "sedov-3d-glass",
+                "trinity-3d"
+            ]
+        );
     }
 }
