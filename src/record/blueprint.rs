@@ -191,7 +191,14 @@ fn with_panels(blueprint: Blueprint, timeline: &str) -> Blueprint {
 
 /// [`single_for`] a scene without a blast.
 pub fn single(name: &str, dim: usize, has_profile: bool) -> Blueprint {
-    single_for(&SceneSpec { name: name.to_owned(), dim, has_profile, blast: false, individual: false, semi_axes: false })
+    single_for(&SceneSpec {
+        name: name.to_owned(),
+        dim,
+        has_profile,
+        blast: false,
+        individual: false,
+        semi_axes: false,
+    })
 }
 
 /// The layout of one scene: on the left its pictures (particles, or for 3D the z = 0 slice with
@@ -591,7 +598,14 @@ mod tests {
         assert_ne!(a, c);
         let d = canonical(&single("sedov-2d", 3, true)).expect("blueprint test I/O");
         assert_ne!(a, d);
-        let blast = SceneSpec { name: "sedov-2d".to_owned(), dim: 2, has_profile: true, blast: true, individual: true, semi_axes: false };
+        let blast = SceneSpec {
+            name: "sedov-2d".to_owned(),
+            dim: 2,
+            has_profile: true,
+            blast: true,
+            individual: true,
+            semi_axes: false,
+        };
         let e = canonical(&single_for(&blast)).expect("blueprint test I/O");
         assert!(e.contains("/sedov-2d/stats/shock_radius_exact"), "{e}");
         assert!(e.contains("/sedov-2d/stats/timebins") && e.contains("/sedov-2d/stats/active_fraction"), "{e}");

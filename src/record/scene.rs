@@ -32,7 +32,7 @@ use super::scales::{self, SharedScales};
 use super::{RecordError, RecordOptions, legend};
 use crate::analysis::{self, Aabb};
 use crate::frame::{self, Frame};
-use crate::reference::{self, Exact, ExactAt, ExactState};
+use crate::reference::{self, Exact, ExactState};
 use crate::scene::units::Quantity as Unit;
 
 /// Point radius as a fraction of the smoothing length in 2D (dimensionless).
