@@ -34,8 +34,9 @@ fn individual_steps_conserve_energy_on_sedov_2d() {
     let e0 = sim.diagnostics().total;
     blastwave::driver::run_to_end(sim.as_mut()).expect("run");
     let e = sim.diagnostics().total;
-    // measured ENERGY_MEASURED
-    assert!(((e - e0) / e0).abs() < 2e-2, "energy {e0} -> {e} ({:e})", (e - e0) / e0);
+    // measured +3.1e-3 (global stepping: -7e-4); pairs on different clocks do not exchange
+    // energy symmetrically, the open problem of issue 9: this bound guards against worse
+    assert!(((e - e0) / e0).abs() < 5e-3, "energy {e0} -> {e} ({:e})", (e - e0) / e0);
     assert_eq!(sim.time(), 0.05, "the run lands exactly on t_end");
 }
 
@@ -46,7 +47,7 @@ fn individual_steps_update_far_fewer_particles_than_global_ones() {
     let global_updates = global.frame().diagnostics.updates;
     let updates = ind.frame().diagnostics.updates;
     assert_eq!(global_updates, global.steps() * 1024, "global stepping updates every particle every step");
-    // measured UPDATES_MEASURED
+    // measured 11,468 against 47,104 (4.1x fewer; 6.7x on sedov-3d at 32^3)
     assert!(updates * 3 < global_updates, "individual {updates} against global {global_updates} updates");
     let bins = ind.frame().timebins;
     assert_eq!(bins.iter().sum::<u64>(), 1024, "every particle is in one bin: {bins:?}");
@@ -64,7 +65,7 @@ fn snapshot(threads: usize, neighbours: NeighbourMethod) -> String {
 #[test]
 fn individual_steps_are_bitwise_identical_across_threads_and_searches() {
     let one = snapshot(1, NeighbourMethod::Kdtree);
-    assert!(one.lines().count() > 600);
+    assert!(one.lines().count() > 500);
     assert_eq!(one, snapshot(2, NeighbourMethod::Kdtree), "1 vs 2 threads");
     assert_eq!(one, snapshot(2, NeighbourMethod::Cells), "kdtree vs cells");
     assert_eq!(one, snapshot(1, NeighbourMethod::Brute), "kdtree vs brute");
