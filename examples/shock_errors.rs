@@ -16,6 +16,28 @@ use blastwave::physics::{SchemeSpec, Stepping};
 use blastwave::scene::{Scene, presets::preset};
 use blastwave::solver::{RunOptions, build};
 
+/// Prints the time bins every `every` steps (`SHOW_BINS`).
+struct ShowBins {
+    every: Option<u64>,
+}
+
+impl blastwave::driver::Observer for ShowBins {
+    fn wants_frame(&self, step: u64, _last: bool) -> bool {
+        self.every.is_some_and(|k| step > 0 && step.is_multiple_of(k))
+    }
+    fn observe(&mut self, sim: &dyn blastwave::solver::Sim, frame: Option<&Frame>) -> blastwave::Result<()> {
+        if let Some(f) = frame {
+            let d = &f.diagnostics;
+            let (step, t) = (sim.steps(), sim.time());
+            println!(
+                "  step {step} t {t:.5} dt {:.2e} active {:.4} bins (dt_max/2^k) {:?}",
+                d.dt, d.active_fraction, f.timebins
+            );
+        }
+        Ok(())
+    }
+}
+
 fn with_scheme(mut scene: Scene, scheme: &str) -> Scene {
     let mut scheme = scheme.to_string();
     if let Some(s) = scheme.strip_suffix("+individual") {
@@ -53,22 +75,9 @@ fn run(scene: &Scene) -> Result<(Frame, Frame, f64, u64), Box<dyn std::error::Er
     let first = sim.frame();
     let cpu_setup = blastwave::cputime::process_cpu_seconds() - cpu0;
     println!("  set-up (initial h, blast, first forces): CPU {cpu_setup:.2} s");
-    let every = std::env::var("SHOW_BINS").ok().and_then(|v| v.parse::<u64>().ok());
-    while !sim.finished() {
-        sim.step()?;
-        if let Some(k) = every.filter(|&k| k > 0 && sim.steps().is_multiple_of(k)) {
-            let f = sim.frame();
-            let _ = k;
-            println!(
-                "  step {} t {:.5} dt {:.2e} active {:.4} bins (dt_max/2^k) {:?}",
-                sim.steps(),
-                sim.time(),
-                f.diagnostics.dt,
-                f.diagnostics.active_fraction,
-                f.timebins
-            );
-        }
-    }
+    let every = std::env::var("SHOW_BINS").ok().and_then(|v| v.parse::<u64>().ok()).filter(|&k| k > 0);
+    let mut bins = ShowBins { every };
+    blastwave::driver::run(sim.as_mut(), &mut [&mut bins], &|| false)?;
     let f = sim.frame();
     let cpu = blastwave::cputime::process_cpu_seconds() - cpu0;
     println!(

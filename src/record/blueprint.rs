@@ -557,18 +557,16 @@ pub fn standard_layouts() -> Vec<Layout> {
 mod tests {
     use super::*;
 
+    /// A 2D blast with an exact solution under individual stepping.
+    fn sedov_2d_individual() -> SceneSpec {
+        SceneSpec { has_profile: true, blast: true, individual: true, ..SceneSpec::plain("sedov-2d", 2) }
+    }
+
     #[test]
     fn layouts_write_and_check_as_a_set() {
         let dir = std::env::temp_dir().join(format!("bw-layouts-{}", std::process::id()));
         let layouts = [
-            Layout::Single(SceneSpec {
-                name: "sedov-2d".to_owned(),
-                dim: 2,
-                has_profile: true,
-                blast: true,
-                individual: true,
-                semi_axes: false,
-            }),
+            Layout::Single(sedov_2d_individual()),
             Layout::Compare(vec![SceneSpec::plain("a b", 1), SceneSpec::plain("c", 3)]),
         ];
         assert_eq!(layouts[1].file_name(), "compare-a_b-c.rbl");
@@ -598,14 +596,7 @@ mod tests {
         assert_ne!(a, c);
         let d = canonical(&single("sedov-2d", 3, true)).expect("blueprint test I/O");
         assert_ne!(a, d);
-        let blast = SceneSpec {
-            name: "sedov-2d".to_owned(),
-            dim: 2,
-            has_profile: true,
-            blast: true,
-            individual: true,
-            semi_axes: false,
-        };
+        let blast = sedov_2d_individual();
         let e = canonical(&single_for(&blast)).expect("blueprint test I/O");
         assert!(e.contains("/sedov-2d/stats/shock_radius_exact"), "{e}");
         assert!(e.contains("/sedov-2d/stats/timebins") && e.contains("/sedov-2d/stats/active_fraction"), "{e}");
