@@ -19,6 +19,8 @@ use blastwave::solver::{RunOptions, build};
 /// Prints the time bins every `every` steps (`SHOW_BINS`).
 struct ShowBins {
     every: Option<u64>,
+    /// The total energy of the first frame seen (the reference of dE/E).
+    e0: Option<f64>,
 }
 
 impl blastwave::driver::Observer for ShowBins {
@@ -29,9 +31,13 @@ impl blastwave::driver::Observer for ShowBins {
         if let Some(f) = frame {
             let d = &f.diagnostics;
             let (step, t) = (sim.steps(), sim.time());
+            let e0 = *self.e0.get_or_insert(d.total);
             println!(
-                "  step {step} t {t:.5} dt {:.2e} active {:.4} bins (dt_max/2^k) {:?}",
-                d.dt, d.active_fraction, f.timebins
+                "  step {step} t {t:.5} dt {:.2e} dE/E {:+.2e} active {:.4} bins (dt_max/2^k) {:?}",
+                d.dt,
+                (d.total - e0) / e0,
+                d.active_fraction,
+                f.timebins
             );
         }
         Ok(())
@@ -76,7 +82,7 @@ fn run(scene: &Scene) -> Result<(Frame, Frame, f64, u64), Box<dyn std::error::Er
     let cpu_setup = blastwave::cputime::process_cpu_seconds() - cpu0;
     println!("  set-up (initial h, blast, first forces): CPU {cpu_setup:.2} s");
     let every = std::env::var("SHOW_BINS").ok().and_then(|v| v.parse::<u64>().ok()).filter(|&k| k > 0);
-    let mut bins = ShowBins { every };
+    let mut bins = ShowBins { every, e0: Some(first.diagnostics.total) };
     blastwave::driver::run(sim.as_mut(), &mut [&mut bins], &|| false)?;
     let f = sim.frame();
     let cpu = blastwave::cputime::process_cpu_seconds() - cpu0;
@@ -169,13 +175,14 @@ fn sedov(scheme: &str) -> Result<(), Box<dyn std::error::Error>> {
     let r_exact = exact.front(f.time()).ok_or("front")?;
     let e0 = first.diagnostics.total;
     println!(
-        "sedov-3d {scheme:<20} N {} steps {steps} wall {wall:.2} s: sL1 {:.4}, shock radius {:.4} vs {:.4} ({:+.2}%), dE/E {:+.2e}",
+        "sedov-3d {scheme:<20} N {} steps {steps} wall {wall:.2} s: sL1 {:.4}, shock radius {:.4} vs {:.4} ({:+.2}%), dE/E {:+.2e}, |momentum| {:.1e}",
         f.len(),
         sum / n as f64 / 4.0,
         r_peak,
         r_exact,
         100.0 * (r_peak / r_exact - 1.0),
-        (f.diagnostics.total - e0) / e0
+        (f.diagnostics.total - e0) / e0,
+        f.diagnostics.momentum
     );
     Ok(())
 }

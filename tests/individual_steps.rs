@@ -34,10 +34,37 @@ fn individual_steps_conserve_energy_on_sedov_2d() {
     let e0 = sim.diagnostics().total;
     blastwave::driver::run_to_end(sim.as_mut()).expect("run");
     let e = sim.diagnostics().total;
-    // measured +3.1e-3 (global stepping: -7e-4); pairs on different clocks do not exchange
-    // energy symmetrically, the open problem of issue 9: this bound guards against worse
-    assert!(((e - e0) / e0).abs() < 5e-3, "energy {e0} -> {e} ({:e})", (e - e0) / e0);
+    // measured -7.1e-4, as global stepping (-7e-4); per-particle kicks without the pair
+    // exchange gave +3.1e-3
+    assert!(((e - e0) / e0).abs() < 1.5e-3, "energy {e0} -> {e} ({:e})", (e - e0) / e0);
     assert_eq!(sim.time(), 0.05, "the run lands exactly on t_end");
+}
+
+/// |sum m v| against sum m |v| at the end of a run of `scene`.
+fn momentum_drift(scene: &Scene) -> (f64, f64) {
+    let f = run(scene).frame();
+    let (mut p, mut scale) = ([0.0f64; 3], 0.0);
+    for i in 0..f.len() {
+        let v = f.velocities[i];
+        for k in 0..3 {
+            p[k] += f.masses[i] * v[k];
+        }
+        scale += f.masses[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    }
+    ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt(), scale)
+}
+
+#[test]
+fn individual_steps_conserve_momentum_to_round_off() {
+    // every pair is kicked alike on both of its particles, whatever their clocks; per-particle
+    // kicks alone left 8.5e-5 on sod-1d and 4e-7 on sedov-2d
+    let mut sod = preset("sod-1d").expect("preset").with_particles(360).expect("rescale");
+    sod.physics.stepping = individual();
+    sod.t_end = 0.1;
+    for scene in [sedov_2d(1024, individual(), 0.05), sod] {
+        let (p, scale) = momentum_drift(&scene);
+        assert!(p < 1e-12 * scale, "{}: |sum m v| = {p:e} against sum m |v| = {scale:e}", scene.name);
+    }
 }
 
 #[test]

@@ -202,7 +202,7 @@ fn set_switches_a_scene_to_individual_timesteps() {
         let text = stdout(&o);
         (blastwave::scene::Scene::from_toml(&text, "shown").expect("the printed scene parses"), text)
     };
-    // the presets step globally and print no [physics.stepping]; the override adds the table
+    // sedov-2d steps individually (issue 9); the overrides set the table's keys
     let (scene, text) = show(&["physics.stepping.kind=individual"]);
     assert_eq!(scene.physics.stepping, Stepping::Individual { dt_max: None });
     assert!(text.contains("[physics.stepping]") && text.contains("kind = \"individual\""), "{text}");
@@ -211,12 +211,12 @@ fn set_switches_a_scene_to_individual_timesteps() {
     let (scene, _) = show(&["physics.stepping={ kind = \"individual\", dt_max = 0.02 }"]);
     assert_eq!(scene.physics.stepping, Stepping::Individual { dt_max: Some(0.02) });
 
-    // it runs, and not as the global step does
+    // it runs, and not as the global step does (set back by the same key)
     let (a, b) = (tmp("individual.csv"), tmp("global.csv"));
     let o =
         short(&["run", "sedov-2d", "--set", "physics.stepping.kind=individual", "--snapshot", a.to_str().expect("p")]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = short(&["run", "sedov-2d", "--snapshot", b.to_str().expect("p")]);
+    let o = short(&["run", "sedov-2d", "--set", "physics.stepping.kind=global", "--snapshot", b.to_str().expect("p")]);
     assert!(o.status.success(), "{}", stderr(&o));
     let (a, b) = (std::fs::read(&a).expect("snapshot"), std::fs::read(&b).expect("snapshot"));
     assert!(a.len() > 1000 && a != b);

@@ -116,6 +116,9 @@ fn schemes(base: &Scene) -> Vec<(&'static str, Scene)> {
         let mut m = base.clone();
         m.physics = template.physics;
         m.physics.eos = base.physics.eos;
+        // the stresses stop after a number of steps, between the synchronisations of
+        // individual steps (where velocities are predictions): one global dt
+        m.physics.stepping = blastwave::physics::Stepping::Global;
         if let SchemeSpec::Modern(p) = &mut m.physics.scheme
             && !m.physics.eos.has_energy()
         {

@@ -109,6 +109,9 @@ pub trait Scheme<V: Vector>: Send + Sync + 'static {
     fn force_pair(&self, s: &mut Self::ForceSum, i: &Self::ForceNbr, j: &Self::ForceNbr, dx: V, r2: f64);
     /// End of the force pass of one particle: acceleration, du/dt, dh/dt, signal speed.
     fn end_force(&self, p: &mut Particle<V>, x: &mut Self::Extra, s: &Self::ForceSum);
+    /// The acceleration and du/dt in the sums `s` (what the kicks integrate; zero du/dt without
+    /// an energy equation): individual stepping reads the rates of single pairs from them.
+    fn rates(&self, s: &Self::ForceSum) -> (V, f64);
 
     /// A particle between its own steps (individual stepping) whose density, h and internal
     /// energy the machinery has predicted: bring what derives from them (pressure, sound

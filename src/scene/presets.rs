@@ -97,6 +97,10 @@ fn sedov(dim: usize, spacing: f64) -> Scene {
     // Measured on sedov-3d (32^3, t = 0.05): sL1 0.0732 at alpha_u = 1, 0.0660 at 0.5 (SWIFT:
     // 0.071), density peak -0.7% and -3.6% from R_s
     s.physics = modern_physics(gamma, 0.5);
+    // a blast is a thin hot shell in cold gas at rest: individual steps. Measured on sedov-3d
+    // (32^3, t = 0.05): 330,608 particle updates against 2,228,224 with one global dt, CPU 13.8 s
+    // against 35.0 s, sL1 0.0652 against 0.0645, total-energy change -1.0e-3 against -1.6e-3
+    s.physics.stepping = Stepping::Individual { dt_max: None };
     s.blast = Some(Blast { energy: 1.0, center: vec![0.0; dim], measured: None });
     s
 }

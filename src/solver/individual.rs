@@ -11,14 +11,29 @@
 //!    criteria, at most one bin longer, and the Saitoh & Makino (2009, ApJ 697, L99) limiter:
 //!    at most 4x the step of any neighbour), and the opening half kick of their next step;
 //! 4. an inactive particle that an active neighbour found more than 4x slower is woken (Durier
-//!    & Dalla Vecchia 2012, MNRAS 419, 465): its step is cut to end at that neighbour's next
-//!    step, its opening kick (and the drift since) corrected to the shorter step.
+//!    & Dalla Vecchia 2012, MNRAS 419, 465): its step is cut to end on the grid of the bin the
+//!    limiter allows beside that neighbour;
+//! 5. the pair exchange ([`Exchange`]): every pair with an active particle is kicked, on both
+//!    particles, over the interval of the shorter of their two clocks, so that momentum and
+//!    energy pass between particles on different steps as they do on one. The kicks of step 3
+//!    gave each active particle its whole acceleration over its own step; the exchange adds
+//!    the difference pair by pair, and kicks the inactive neighbours. Measured on sedov-3d at
+//!    32^3 to t = 0.05: total-energy change -1.0e-3 (global stepping -1.6e-3; per-particle
+//!    kicks without the exchange +1.0e-3, and +9e-3 on sedov-2d at 128^2 to t = 0.1).
+//!    A particle's predicted velocity and u (what its neighbours' forces see) follow the pairs
+//!    on shorter clocks with the rate of their last kick, corrected at each of their kicks:
+//!    a prediction that lags by one pair interval measured +1.0e-2 on sedov-3d at 16^3, by
+//!    half of one +4.9e-3, against -9.7e-4 so.
+//!
+//! A woken particle keeps the opening kicks it had: the exchange gave them to both particles of
+//! each pair alike, so cutting them back on one side only (tried) broke momentum conservation
+//! (4e-5 on sod-1d, whose energy change it did halve: +4.9e-5 against +8.6e-5).
 
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 
 use rayon::prelude::*;
 
-use super::loops::{LIMIT_BINS, Limiter, Work};
+use super::loops::{Exchange, LIMIT_BINS, Limiter, PairClocks, Work};
 use super::timebins::{Clock, MAX_BIN, Timeline, next_bin, ticks};
 use super::{Simulation, integrate};
 use crate::error::{Error, Result};
@@ -39,8 +54,67 @@ impl<V: Point> Simulation<V> {
             let p = &self.particles[i];
             self.clocks[i].open(&tl, 0, b, p.vel, p.acc, p.u, p.dudt);
         }
+        // the first kicks of the pairs whose particles start in different bins
+        let active = vec![true; n];
+        let touched: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
+        self.exchange(&tl, &active, &touched, &vec![0; n], 0);
         self.timeline = Some(tl);
         Ok(())
+    }
+
+    /// The pair exchange of the kicks at tick `now` (see [`Exchange`]), after the active
+    /// particles' own kicks and new steps: every pair kicked on both particles for the interval
+    /// of the shorter clock, and each particle's predicted velocity and u set to follow.
+    /// `begin`: the start of each particle's step that has just ended (active) or is running.
+    fn exchange(&mut self, tl: &Timeline, active: &[bool], touched: &[AtomicBool], begin: &[u64], now: u64) {
+        let n = self.particles.len();
+        let energy = self.passes.has_energy();
+        let end: Vec<u64> = self.clocks.iter().map(|c| c.end).collect();
+        let pc = PairClocks { active, touched, begin, end: &end, now, tick: tl.tick };
+        let mut ex = vec![Exchange::default(); n];
+        let work = Work { groups: &self.groups, active: Some(active), limiter: None, reuse_search: true };
+        self.passes.exchange(&self.particles, &work, &pc, &mut ex);
+        let tl = *tl;
+        self.particles
+            .par_iter_mut()
+            .zip(self.clocks.par_iter_mut())
+            .zip(active.par_iter())
+            .zip(ex.par_iter())
+            .zip(touched.par_iter())
+            .for_each(|((((p, c), &a), e), t)| {
+                if !a && !t.load(Ordering::Relaxed) {
+                    return; // no pair of it kicked now
+                }
+                c.v_half += e.dv_close + e.dv_open;
+                if energy {
+                    c.u_half += e.du_close + e.du_open;
+                }
+                if a {
+                    // the full velocity has every earlier opening half (in v_half); the pairs
+                    // on shorter clocks kick it themselves: the prediction ramps with their rate
+                    let own_open = 0.5 * tl.span(c.end - now);
+                    p.vel += e.dv_close;
+                    c.pending_dv = e.dv_open + e.acc_fine * own_open;
+                    c.drift_acc -= e.acc_fine;
+                    if energy {
+                        p.u += e.du_close;
+                        c.pending_du = e.du_open + e.dudt_fine * own_open;
+                        c.drift_dudt -= e.dudt_fine;
+                    }
+                } else {
+                    // the pairs' true kicks since their last replace the ramp that predicted them
+                    let ramped = tl.span(now - c.fine_since);
+                    p.vel += e.dv_close + c.pending_dv - c.fine_acc * ramped;
+                    c.pending_dv = e.dv_open;
+                    if energy {
+                        p.u += e.du_close + c.pending_du - c.fine_dudt * ramped;
+                        c.pending_du = e.du_open;
+                    }
+                }
+                c.fine_acc = e.acc_fine;
+                c.fine_dudt = e.dudt_fine;
+                c.fine_since = now;
+            });
     }
 
     /// The longest bin within `dt` for particle `i`, or the error that stops a collapsed run.
@@ -67,7 +141,8 @@ impl<V: Point> Simulation<V> {
         let bins: Vec<u8> = self.clocks.par_iter().map(|c| c.bin).collect();
         let fastest: Vec<AtomicU8> = (0..n).map(|_| AtomicU8::new(u8::MAX)).collect();
         let wake: Vec<AtomicU8> = (0..n).map(|_| AtomicU8::new(u8::MAX)).collect();
-        let limiter = Limiter { bins: &bins, fastest: &fastest, wake: &wake };
+        let touched: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
+        let limiter = Limiter { bins: &bins, fastest: &fastest, wake: &wake, touched: &touched };
         let work = Work { groups: &self.groups, active: Some(&active), limiter: Some(limiter), reuse_search: true };
         self.passes.evaluate(&mut self.particles, self.opts.neighbours, &work);
 
@@ -94,6 +169,8 @@ impl<V: Point> Simulation<V> {
         let mut crit = vec![0.0; n];
         self.passes.timesteps(&self.particles, &active, &factors, &mut crit);
         let mut count = 0usize;
+        // the steps' starts before the active ones open their next (the pairs' last kicks)
+        let begin: Vec<u64> = self.clocks.iter().map(|c| c.begin).collect();
         for i in 0..n {
             if !active[i] {
                 continue;
@@ -121,20 +198,12 @@ impl<V: Point> Simulation<V> {
             if end >= c.end {
                 continue;
             }
-            // the opening kick was for the longer step: take back what the shorter one does
-            // not get, and from the drift since the step began
-            let cut = tl.span(c.end - end);
-            let elapsed = tl.span(next - c.begin);
-            let p = &mut self.particles[i];
-            let dv = p.acc * (0.5 * cut);
-            c.v_half -= dv;
-            p.pos -= dv * elapsed;
-            if energy {
-                c.u_half -= p.dudt * (0.5 * cut);
-            }
             c.end = end;
             c.bin = w;
         }
+
+        // every pair on the shorter clock of its two particles (see `Exchange`)
+        self.exchange(&tl, &active, &touched, &begin, next);
 
         self.now = next;
         self.time = tl.time(next);
@@ -161,9 +230,9 @@ impl<V: Point> Simulation<V> {
         let d = V::DIM as i32;
         self.particles.par_iter_mut().zip(self.clocks.par_iter()).for_each(|(p, c)| {
             p.pos += c.v_half * dt;
-            p.vel += p.acc * dt;
+            p.vel += (c.drift_acc + c.fine_acc) * dt;
             if energy {
-                p.u += p.dudt * dt;
+                p.u += (c.drift_dudt + c.fine_dudt) * dt;
             }
             let h = p.h + p.dhdt * dt;
             if h.is_finite() && h > 0.0 {

@@ -9,7 +9,7 @@
 
 use std::ops::Range;
 
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 
 use rayon::prelude::*;
 
@@ -48,6 +48,9 @@ pub(crate) trait Passes<V: Point>: Send {
     fn timesteps(&self, parts: &[Particle<V>], active: &[bool], c: &TimestepFactors, out: &mut [f64]);
     /// The smallest timestep any particle allows, and that particle's index.
     fn timestep(&self, parts: &[Particle<V>], c: &TimestepFactors) -> (f64, usize);
+    /// Individual stepping's pair exchange after the force pass of `work` and the new steps
+    /// (see [`Exchange`]): into `out`, for every particle of `clocks`.
+    fn exchange(&self, parts: &[Particle<V>], work: &Work<'_>, clocks: &PairClocks<'_>, out: &mut [Exchange<V>]);
     /// Reorders the scheme's fields as the particles were (new k = old `perm[k]`).
     fn permute(&mut self, perm: &[usize]);
     /// The scheme's own fields, for a frame.
@@ -59,6 +62,9 @@ pub(crate) struct Runner<V: Point, S: Scheme<V>> {
     scheme: S,
     extra: Vec<S::Extra>,
     cache: Option<Cached<V>>,
+    /// Individual stepping: the positions and the force-pass view of every particle at the
+    /// last force pass, for the pair exchange that follows it.
+    last: Option<(Vec<V>, Vec<S::ForceNbr>)>,
     _dim: std::marker::PhantomData<V>,
 }
 
@@ -68,7 +74,7 @@ pub(crate) struct MakeRunner;
 impl<V: Point> SchemeVisitor<V> for MakeRunner {
     type Out = Box<dyn Passes<V>>;
     fn visit<S: Scheme<V>>(self, scheme: S) -> Box<dyn Passes<V>> {
-        Box::new(Runner { scheme, extra: Vec::new(), cache: None, _dim: std::marker::PhantomData })
+        Box::new(Runner { scheme, extra: Vec::new(), cache: None, last: None, _dim: std::marker::PhantomData })
     }
 }
 
@@ -98,6 +104,59 @@ pub(crate) struct Limiter<'a> {
     /// SWIFT: waking it to the neighbour's own bin would spread the fastest bin through the
     /// whole gas, a kernel radius a step) ([`u8::MAX`]: none).
     pub wake: &'a [AtomicU8],
+    /// Out: whether an inactive particle has an active neighbour (it takes part in the pair
+    /// exchange).
+    pub touched: &'a [AtomicBool],
+}
+
+/// Where each particle's steps lie for individual stepping's pair exchange (ticks): for an
+/// active particle the step that has just ended began at `begin` and the one just opened ends
+/// at `end`; for an inactive one, its current step (after any wake-up).
+pub(crate) struct PairClocks<'a> {
+    pub active: &'a [bool],
+    pub touched: &'a [AtomicBool],
+    pub begin: &'a [u64],
+    pub end: &'a [u64],
+    /// The current tick.
+    pub now: u64,
+    /// The length of a tick (time).
+    pub tick: f64,
+}
+
+/// Individual stepping's pair exchange (the kick of each pair on the shorter of its two
+/// particles' clocks). Kick–drift–kick on per-particle steps kicks particle i by its whole
+/// acceleration over its own step, so a pair (i, j) on different steps gives i and j different
+/// impulses and exchanges energy that neither receives: measured on sedov-2d, +9e-3 of the
+/// total energy against -3e-6 with every neighbour on one step. Here every pair is kicked, on
+/// both particles, at the times either particle is active, for the time since the pair's last
+/// kick and until its next, halved (closing and opening half kicks): the interval of pair (i, j)
+/// is [max(begin_i, begin_j), min(end_i, end_j)]. The force pass already kicked each active
+/// particle by its whole acceleration over its own step; this adds, for each pair whose
+/// interval differs, the difference — on the active particle the (negative) part its pairs
+/// with faster or later-started neighbours should not have had, on an inactive particle the
+/// pairs with its active neighbours. (The pairwise idea of block steps: Pelupessy, Jänes &
+/// Portegies Zwart 2012, New Astron. 17, 711; in SPH the energy equation pairs the same way.)
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Exchange<V> {
+    /// Velocity change of the closing half kicks (length / time).
+    pub dv_close: V,
+    /// Velocity change of the opening half kicks.
+    pub dv_open: V,
+    /// Internal-energy change of the closing half kicks (energy / mass).
+    pub du_close: f64,
+    /// Internal-energy change of the opening half kicks.
+    pub du_open: f64,
+    /// The acceleration from the pairs whose next kick comes before the particle's own step
+    /// ends (every pair kicked now, for an inactive particle).
+    pub acc_fine: V,
+    /// Their du/dt.
+    pub dudt_fine: f64,
+}
+
+impl<V: Point> Default for Exchange<V> {
+    fn default() -> Self {
+        Exchange { dv_close: V::ZERO, dv_open: V::ZERO, du_close: 0.0, du_open: 0.0, acc_fine: V::ZERO, dudt_fine: 0.0 }
+    }
 }
 
 /// A particle's timestep may be at most 2^LIMIT_BINS = 4 times any neighbour's.
@@ -144,7 +203,7 @@ fn split<'a, T>(mut v: &'a mut [T], groups: &[Range<usize>]) -> Vec<&'a mut [T]>
 fn sphere<V: Point>(
     pos: &[V],
     g: &Range<usize>,
-    work: &Work<'_>,
+    member: impl Fn(usize) -> bool,
     reach: impl Fn(usize) -> f64,
 ) -> Option<(V, f64, f64)> {
     let d = V::DIM;
@@ -152,7 +211,7 @@ fn sphere<V: Point>(
     let mut r_max = 0.0f64;
     let mut any = false;
     for i in g.clone() {
-        if !work.is_active(i) {
+        if !member(i) {
             continue;
         }
         any = true;
@@ -224,7 +283,9 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
             .for_each_init(
                 || Buffers::new(search),
                 |b, ((gp, gx), g)| {
-                    let Some((center, half, r_max)) = sphere(pos, g, work, |i| reach[i]) else { return };
+                    let Some((center, half, r_max)) = sphere(pos, g, |i| work.is_active(i), |i| reach[i]) else {
+                        return;
+                    };
                     search.gather(&mut b.scratch, &center, half + r_max, &mut b.candidates);
                     for (k, i) in g.clone().enumerate() {
                         if !work.is_active(i) {
@@ -335,7 +396,9 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
             .for_each_init(
                 || Buffers::new(search),
                 |b, ((gp, gx), g)| {
-                    let Some((center, half, s_max)) = sphere(pos, g, work, |i| support[i]) else { return };
+                    let Some((center, half, s_max)) = sphere(pos, g, |i| work.is_active(i), |i| support[i]) else {
+                        return;
+                    };
                     search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
                     for (k, i) in g.clone().enumerate() {
                         if !work.is_active(i) {
@@ -360,8 +423,11 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                                 let bin_j = l.bins[j];
                                 fastest = fastest.min(bin_j);
                                 let allowed = bin_i + LIMIT_BINS;
-                                if bin_j > allowed && !work.is_active(j) {
-                                    l.wake[j].fetch_min(allowed, Ordering::Relaxed);
+                                if !work.is_active(j) {
+                                    l.touched[j].store(true, Ordering::Relaxed);
+                                    if bin_j > allowed {
+                                        l.wake[j].fetch_min(allowed, Ordering::Relaxed);
+                                    }
                                 }
                             }
                             // coincident particles exert no force (grad W(0) = 0)
@@ -377,6 +443,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     }
                 },
             );
+        self.last = work.reuse_search.then(|| (pos.to_vec(), nbr));
     }
 }
 
@@ -464,9 +531,68 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         best
     }
 
+    fn exchange(&self, parts: &[Particle<V>], work: &Work<'_>, clocks: &PairClocks<'_>, out: &mut [Exchange<V>]) {
+        let (Some(cache), Some((pos, nbr))) = (&self.cache, &self.last) else {
+            unreachable!("the pair exchange follows a force pass of individual stepping")
+        };
+        let search = &cache.search;
+        let scheme = &self.scheme;
+        let support: Vec<f64> = parts.iter().map(|p| S::Kernel::SUPPORT * p.h).collect();
+        let support2: Vec<f64> = support.iter().map(|s| s * s).collect();
+        let PairClocks { active, touched, begin, end, now, tick } = *clocks;
+        let member = |i: usize| active[i] || touched[i].load(Ordering::Relaxed);
+        split(out, work.groups).into_par_iter().zip(work.groups.par_iter()).for_each_init(
+            || Buffers::new(search),
+            |b, (go, g)| {
+                let Some((center, half, s_max)) = sphere(pos, g, member, |i| support[i]) else { return };
+                search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
+                for (k, x) in g.clone().enumerate() {
+                    go[k] = Exchange::default();
+                    if !member(x) {
+                        continue;
+                    }
+                    // the half kicks the force pass gave x: its own step's (none if inactive)
+                    let (own_close, own_open) = if active[x] { (now - begin[x], end[x] - now) } else { (0, 0) };
+                    let mut e = Exchange::default();
+                    for &y in &b.candidates {
+                        let y = y as usize;
+                        if y == x || !(active[x] || active[y]) {
+                            continue;
+                        }
+                        let close = now - begin[x].max(begin[y]);
+                        let open = end[x].min(end[y]) - now;
+                        if close == own_close && open == own_open {
+                            continue;
+                        }
+                        let dx = pos[x] - pos[y];
+                        let r2 = dx.norm2();
+                        if !(r2 < support2[x] || r2 < support2[y]) || r2 == 0.0 {
+                            continue;
+                        }
+                        let mut s = scheme.begin_force(&nbr[x]);
+                        scheme.force_pair(&mut s, &nbr[x], &nbr[y], dx, r2);
+                        let (a, dudt) = scheme.rates(&s);
+                        let wc = 0.5 * tick * (close as f64 - own_close as f64);
+                        let wo = 0.5 * tick * (open as f64 - own_open as f64);
+                        e.dv_close += a * wc;
+                        e.dv_open += a * wo;
+                        e.du_close += dudt * wc;
+                        e.du_open += dudt * wo;
+                        if !active[x] || open != own_open {
+                            e.acc_fine += a;
+                            e.dudt_fine += dudt;
+                        }
+                    }
+                    go[k] = e;
+                }
+            },
+        );
+    }
+
     fn permute(&mut self, perm: &[usize]) {
         permute(&mut self.extra, perm);
         self.cache = None;
+        self.last = None;
     }
 
     fn columns(&self) -> Vec<Column> {

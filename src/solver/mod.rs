@@ -164,7 +164,11 @@ impl<V: Point> Simulation<V> {
         if let Some(blast) = &scene.blast {
             sim.deposit_blast(blast.energy, &V::from_slice(&blast.center));
         }
-        sim.refresh();
+        // individual stepping keeps the index and the force pass's view for the pair exchange
+        // of its first kicks
+        let individual = scene.physics.stepping.dt_max(scene.t_end).is_some();
+        let work = Work { groups: &sim.groups, active: None, limiter: None, reuse_search: individual };
+        sim.passes.evaluate(&mut sim.particles, sim.opts.neighbours, &work);
         sim.check()?;
         sim.active_last = sim.particles.len();
         if let Some((_, count)) = scene.physics.stepping.dt_max(scene.t_end) {

@@ -74,6 +74,24 @@ pub struct Clock<V> {
     pub end: u64,
     /// The current bin (a wake-up may have cut the step short of 2^bin ticks).
     pub bin: u8,
+    /// The rates that predict the velocity and internal energy between kicks: the particle's
+    /// acceleration and du/dt, less its pairs on shorter clocks (which kick it themselves).
+    pub drift_acc: V,
+    /// See `drift_acc`.
+    pub drift_dudt: f64,
+    /// The opening half of the last kick from pairs on shorter clocks, which the predicted
+    /// velocity takes with that pair's next kick (as the full velocity of kick–drift–kick takes
+    /// the opening half kick at the step's end).
+    pub pending_dv: V,
+    /// See `pending_dv`: internal energy.
+    pub pending_du: f64,
+    /// The acceleration of the pairs on shorter clocks at their last kick: the predicted
+    /// velocity ramps with it until their next kick, which corrects it.
+    pub fine_acc: V,
+    /// See `fine_acc`: du/dt.
+    pub fine_dudt: f64,
+    /// The tick of that last kick.
+    pub fine_since: u64,
 }
 
 impl<V: Vector> Clock<V> {
@@ -84,6 +102,13 @@ impl<V: Vector> Clock<V> {
         let half = 0.5 * tl.span(ticks(b));
         self.v_half = vel + acc * half;
         self.u_half = u + dudt * half;
+        self.drift_acc = acc;
+        self.drift_dudt = dudt;
+        self.pending_dv = V::ZERO;
+        self.pending_du = 0.0;
+        self.fine_acc = V::ZERO;
+        self.fine_dudt = 0.0;
+        self.fine_since = now;
         self.begin = now;
         self.end = now + ticks(b);
         self.bin = b;

@@ -288,6 +288,11 @@ impl<V: Vector, K: Kernel, const VISC: bool, const ENERGY: bool, const COND: boo
     }
 
     #[inline]
+    fn rates(&self, s: &ForceSum<V>) -> (V, f64) {
+        (s.acc, if ENERGY { s.dudt } else { 0.0 })
+    }
+
+    #[inline]
     fn end_force(&self, p: &mut Particle<V>, x: &mut Extra, s: &ForceSum<V>) {
         p.acc = s.acc;
         if ENERGY {

@@ -247,6 +247,11 @@ impl<V: Vector, K: Kernel, const GRAD_H: bool, const VISC: bool, const ENERGY: b
     }
 
     #[inline]
+    fn rates(&self, s: &ForceSum<V>) -> (V, f64) {
+        (s.acc, if ENERGY { s.dudt } else { 0.0 })
+    }
+
+    #[inline]
     fn end_force(&self, p: &mut Particle<V>, _x: &mut Extra, s: &ForceSum<V>) {
         p.acc = s.acc;
         if ENERGY {

@@ -253,6 +253,11 @@ impl<V: Vector, K: Kernel, const VISC: bool, const COND: bool> Scheme<V> for Pre
     }
 
     #[inline]
+    fn rates(&self, s: &ForceSum<V>) -> (V, f64) {
+        (s.acc, s.dudt)
+    }
+
+    #[inline]
     fn end_force(&self, p: &mut Particle<V>, x: &mut Extra, s: &ForceSum<V>) {
         p.acc = s.acc;
         p.dudt = s.dudt;
