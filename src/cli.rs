@@ -8,6 +8,7 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget};
 
+use blastwave::checkpoint::{self, Cadence, Writer as CheckpointWriter};
 use blastwave::driver::{self, Observer};
 use blastwave::error::Error;
 use blastwave::frame::Frame;
@@ -18,7 +19,7 @@ use blastwave::progress::{self, Progress};
 use blastwave::scene::sweep::Planned;
 use blastwave::scene::{Scene, presets};
 use blastwave::snapshot;
-use blastwave::solver::{RunOptions, Sim, build};
+use blastwave::solver::{RunOptions, Sim, build, restore};
 
 use crate::setups::{self, ScenePool, SetFlags, VaryFlags};
 
@@ -77,6 +78,18 @@ enum Command {
         scenes: Vec<String>,
         #[command(flatten)]
         vary: VaryFlags,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Continue a checkpointed run (see `run --checkpoint`) to its scene's t_end, with the same
+    /// bits as a run that never stopped.
+    ///
+    /// The scene, the particle count and the neighbour search come from the checkpoint; --t-end
+    /// (global stepping only) and --max-steps (the run's step count, from its step 0) may move
+    /// the end. To keep checkpointing, give --checkpoint again (the same file is replaced).
+    Resume {
+        /// The checkpoint file.
+        checkpoint: PathBuf,
         #[command(flatten)]
         common: Common,
     },
@@ -176,9 +189,21 @@ struct Common {
     /// Write the final state as CSV.
     #[arg(long, value_name = "FILE.csv")]
     snapshot: Option<PathBuf>,
-    /// Neighbour search.
-    #[arg(long, value_enum, default_value = "kdtree")]
-    neighbours: NeighbourMethod,
+    /// Keep the complete state in FILE, to continue with `blastwave resume FILE`: written every
+    /// --checkpoint-every steps or --checkpoint-wall seconds (default: every 600 s), at the end
+    /// and when a signal stops the run; replaced atomically (compare: one file a scene, named as
+    /// the snapshots).
+    #[arg(long, value_name = "FILE")]
+    checkpoint: Option<PathBuf>,
+    /// Write the checkpoint every K steps.
+    #[arg(long, value_name = "K", requires = "checkpoint", conflicts_with = "checkpoint_wall")]
+    checkpoint_every: Option<u64>,
+    /// Write the checkpoint whenever this much wall time has passed since the last.
+    #[arg(long, value_name = "SECONDS", requires = "checkpoint")]
+    checkpoint_wall: Option<f64>,
+    /// Neighbour search (default: kdtree; resume: the checkpoint's).
+    #[arg(long, value_enum)]
+    neighbours: Option<NeighbourMethod>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -210,7 +235,7 @@ fn run_command() -> i32 {
     };
     // Only the commands that stop at a step boundary catch the signals; the others keep the
     // default action, which ends them at once.
-    if matches!(cli.command, None | Some(Command::Run { .. } | Command::Compare { .. }))
+    if matches!(cli.command, None | Some(Command::Run { .. } | Command::Compare { .. } | Command::Resume { .. }))
         && let Err(e) = interrupt::install()
     {
         eprintln!("warning: cannot catch Ctrl-C, SIGTERM and SIGHUP: {e}");
@@ -223,6 +248,7 @@ fn run_command() -> i32 {
         Some(Command::Compare { scenes, vary, common }) => setups::plan_compare(&scenes, &common.sets, &vary)
             .map_err(Into::into)
             .and_then(|p| run_plans(&p, &common, true)),
+        Some(Command::Resume { checkpoint, common }) => resume(&checkpoint, &common),
         Some(Command::Scenes { show, sets }) => scenes(show.as_deref(), &sets),
         Some(Command::Verify { cases, resolution, convergence, json, sets }) => {
             let overrides = match sets.overrides() {
@@ -387,6 +413,14 @@ fn check_flags(c: &Common) -> anyhow::Result<()> {
             .into());
         }
     }
+    if c.checkpoint_every == Some(0) {
+        return Err(Error::input("--checkpoint-every must be at least 1 step").into());
+    }
+    if let Some(w) = c.checkpoint_wall
+        && !(w.is_finite() && w > 0.0)
+    {
+        return Err(Error::input(format!("--checkpoint-wall must be a positive number of seconds (got {w})")).into());
+    }
     if c.max_points == 0 {
         return Err(Error::input("--max-points must be at least 1 (0 would draw no particles at all)").into());
     }
@@ -428,15 +462,123 @@ fn run_plans(plans: &[Planned], c: &Common, compare: bool) -> anyhow::Result<()>
         }
         scenes.push(s);
     }
-    let snapshots: Vec<Option<PathBuf>> =
-        scenes.iter().map(|s| c.snapshot.as_ref().map(|b| snapshot_path(b, &s.name, scenes.len()))).collect();
+    let opts = RunOptions { neighbours: c.neighbours.unwrap_or_default(), max_steps: c.max_steps, ..Default::default() };
+    run_built(&scenes, c, compare, &scene_files(plans), None, &|scene| build(scene, &opts))
+}
+
+/// Continues the run in the checkpoint `file` (`blastwave resume`).
+fn resume(file: &Path, c: &Common) -> anyhow::Result<()> {
+    check_flags(c)?;
+    if c.particles.is_some() || c.seed.is_some() || !c.sets.set.is_empty() {
+        return Err(Error::input(
+            "resume: --particles, --seed and --set would change the scene; a resumed run keeps its checkpoint's",
+        )
+        .into());
+    }
+    let ckpt = checkpoint::read_file(file)?;
+    let (mut scene, state) = (ckpt.scene, ckpt.state);
+    let at = format!("checkpoint {} is at step {}, t = {:.6e}", file.display(), state.step, state.time);
+    if let Some(t) = c.t_end {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(Error::input(format!("--t-end must be positive and finite (got {t})")).into());
+        }
+        if state.individual && t != scene.t_end {
+            return Err(Error::input(format!(
+                "--t-end: individual stepping keeps the timeline of its scene's t_end = {}; resume it without --t-end",
+                scene.t_end
+            ))
+            .into());
+        }
+        if t <= state.time {
+            return Err(Error::input(format!("--t-end {t}: {at} already")).into());
+        }
+        scene.t_end = t;
+    }
+    if state.time >= scene.t_end {
+        let more = if state.individual { "" } else { "; give --t-end T to go further" };
+        return Err(Error::input(format!("{at}, its scene's end: nothing to resume{more}")).into());
+    }
+    if let Some(m) = c.max_steps
+        && m <= state.step
+    {
+        return Err(Error::input(format!("--max-steps {m} (counted from the run's step 0): {at} already")).into());
+    }
+    let opts = RunOptions {
+        neighbours: c.neighbours.unwrap_or(state.neighbours),
+        max_steps: c.max_steps,
+        sort_every: state.sort_every,
+    };
+    if !c.quiet {
+        eprintln!("resuming '{}' ({} particles): {at}", scene.name, state.particles);
+    }
+    let resumed = Resumed { file, step: state.step };
+    run_built(std::slice::from_ref(&scene), c, false, &[], Some(resumed), &|scene| restore(scene, &state, &opts))
+}
+
+/// The checkpoint a resumed run was read from, and its step.
+struct Resumed<'a> {
+    file: &'a Path,
+    step: u64,
+}
+
+/// The cadence of `--checkpoint-every` / `--checkpoint-wall` (checked by [`check_flags`]).
+fn cadence(c: &Common) -> Cadence {
+    match (c.checkpoint_every, c.checkpoint_wall) {
+        (Some(k), _) => Cadence::Steps(k),
+        (None, Some(w)) => Cadence::Wall(std::time::Duration::try_from_secs_f64(w).unwrap_or(std::time::Duration::MAX)),
+        (None, None) => Cadence::Wall(checkpoint::DEFAULT_WALL),
+    }
+}
+
+/// A simulation of a scene, made for the run: built from the scene or restored from a checkpoint.
+type Make<'a> = &'a (dyn Fn(&Scene) -> blastwave::Result<Box<dyn Sim>> + Sync);
+
+/// Runs `scenes` (made by `make`; `inputs` are the scene files no output may be) into one
+/// recording, each with its snapshot and checkpoint.
+fn run_built(
+    scenes: &[Scene],
+    c: &Common,
+    compare: bool,
+    inputs: &[PathBuf],
+    resumed: Option<Resumed<'_>>,
+    make: Make<'_>,
+) -> anyhow::Result<()> {
+    let per_scene = |base: &Option<PathBuf>| -> Vec<Option<PathBuf>> {
+        scenes.iter().map(|s| base.as_ref().map(|b| snapshot_path(b, &s.name, scenes.len()))).collect()
+    };
+    let snapshots = per_scene(&c.snapshot);
+    let checkpoints = per_scene(&c.checkpoint);
     // Outputs never destroy inputs (DESIGN 5): every file this run writes is checked now, and
     // nothing is created or truncated until the scenes are built.
     let mut files = recording_files(c);
     files.extend(snapshots.iter().flatten().map(|p| OutputFile::new("--snapshot", p)));
-    outputs::check(&scene_files(plans), &files)?;
+    files.extend(checkpoints.iter().flatten().map(|p| OutputFile::new("--checkpoint", p)));
+    if let Some(r) = &resumed {
+        // a resumed run may keep its checkpoint in the file it came from (replaced atomically by
+        // later states of the same run); no other output may be that file
+        if let Some(f) =
+            files.iter().find(|f| f.flag != "--checkpoint" && outputs::same_file(&f.path, r.file))
+        {
+            return Err(Error::input(format!(
+                "{} {}: is the checkpoint being resumed; refusing to overwrite an input",
+                f.flag,
+                f.path.display()
+            ))
+            .into());
+        }
+    }
+    outputs::check(inputs, &files)?;
+    let writers: Vec<Option<CheckpointWriter>> = checkpoints
+        .into_iter()
+        .map(|p| {
+            p.map(|p| {
+                let start = resumed.as_ref().map_or(0, |r| r.step);
+                let in_file = resumed.as_ref().filter(|r| outputs::same_file(&p, r.file)).map(|r| r.step);
+                CheckpointWriter::new(p, cadence(c), start, in_file)
+            })
+        })
+        .collect();
 
-    let opts = RunOptions { neighbours: c.neighbours, max_steps: c.max_steps, ..Default::default() };
     // one pool a scene, the threads split between them: each scene's CPU time is its pool's
     let pools = scenes.iter().map(|_| ScenePool::new(c.threads, scenes.len())).collect::<anyhow::Result<Vec<_>>>()?;
 
@@ -448,7 +590,7 @@ fn run_plans(plans: &[Planned], c: &Common, compare: bool) -> anyhow::Result<()>
     let mut cpu0 = Vec::with_capacity(scenes.len());
     for (scene, pool) in scenes.iter().zip(&pools) {
         cpu0.push(pool.cpu_seconds());
-        sims.push(pool.install(|| build(scene, &opts))?);
+        sims.push(pool.install(|| make(scene))?);
     }
     let output = Output::open(&scenes, c, compare)?;
 
@@ -467,15 +609,15 @@ fn run_plans(plans: &[Planned], c: &Common, compare: bool) -> anyhow::Result<()>
         let handles: Vec<_> = scenes
             .iter()
             .zip(sims)
-            .zip(snapshots)
+            .zip(snapshots.into_iter().zip(writers))
             .zip(pools.iter().zip(cpu0))
             .enumerate()
-            .map(|(k, (((scene, sim), snap), (pool, cpu0)))| {
+            .map(|(k, (((scene, sim), (snap, ckpt)), (pool, cpu0)))| {
                 let bar = multi.add(progress::bar(&scene.name, show_progress));
                 let logger = output.scene_logger(k, scene, c, compare);
                 scope.spawn(move || {
                     let mut logger = logger?;
-                    let run = || pool.install(|| run_one(scene, sim, c.max_steps, &mut logger, snap, &bar, panic_at));
+                    let run = || pool.install(|| run_one(scene, sim, c.max_steps, &mut logger, snap, ckpt, &bar, panic_at));
                     // a panic (a bug) ends this scene with one error line; the others go on and
                     // the recording is closed as after any failure
                     let mut summary =
@@ -512,7 +654,7 @@ fn run_plans(plans: &[Planned], c: &Common, compare: bool) -> anyhow::Result<()>
     output.finish();
     let mut first_err = None;
     let mut table = Vec::new();
-    for (r, scene) in results.into_iter().zip(&scenes) {
+    for (r, scene) in results.into_iter().zip(scenes) {
         table.push(match &r {
             Ok(s) => Ok(s.row()),
             Err(e) => Err((scene.name.clone(), format!("{e:#}"))),
@@ -526,6 +668,17 @@ fn run_plans(plans: &[Planned], c: &Common, compare: bool) -> anyhow::Result<()>
                     && !c.quiet
                 {
                     eprintln!("snapshot written to {}", p.display());
+                }
+                if let Some(w) = s.checkpoint
+                    && !c.quiet
+                {
+                    let (count, bytes, seconds) = w.stats();
+                    eprintln!(
+                        "checkpoint written to {} ({count} times, the last {:.1} MB, {:.3} s a write)",
+                        w.path().display(),
+                        bytes as f64 / 1e6,
+                        seconds
+                    );
                 }
             }
             Err(e) => {
@@ -559,6 +712,8 @@ struct Summary {
     front_radius: f64,
     l1_density: Option<f64>,
     snapshot: Option<PathBuf>,
+    /// The checkpoint writer, if it wrote (or kept) the file.
+    checkpoint: Option<CheckpointWriter>,
     /// The final state.
     last: Frame,
     /// CPU seconds of the scene's worker pool.
@@ -610,6 +765,7 @@ fn run_one(
     max_steps: Option<u64>,
     logger: &mut SceneLogger,
     snapshot: Option<PathBuf>,
+    mut checkpoint: Option<CheckpointWriter>,
     bar: &ProgressBar,
     panic_at: Option<u64>,
 ) -> anyhow::Result<Summary> {
@@ -619,21 +775,37 @@ fn run_one(
     let mut progress = Progress::new(bar, scene.t_end, max_steps);
     let mut panic = PanicAt(panic_at);
     let result = {
-        let mut observers: [&mut dyn Observer; 3] = [logger, &mut progress, &mut panic];
+        let mut observers: Vec<&mut dyn Observer> = vec![logger, &mut progress, &mut panic];
+        if let Some(w) = checkpoint.as_mut() {
+            observers.push(w);
+        }
         driver::run_until(sim.as_mut(), &mut observers, &interrupt::received)
     };
     bar.finish_and_clear();
     let last = sim.frame();
-    // The state of the last completed step is written on success and on an interrupt (where a
-    // checkpoint writer hooks in too); after a numerical failure it is not physical.
+    // The state of the last completed step is written on success and on an interrupt (the
+    // checkpoint too: the writer has written it already at the end of a finished run); after a
+    // numerical failure it is not physical, and the last checkpoint stays as it was.
+    let interrupted = matches!(result, Err(Error::Interrupted { .. }));
     let snap_path = match snapshot {
-        Some(path) if result.is_ok() || matches!(result, Err(Error::Interrupted { .. })) => {
+        Some(path) if result.is_ok() || interrupted => {
             snapshot::write_file(&path, &scene.name, &last)
                 .with_context(|| format!("writing snapshot {}", path.display()))?;
             Some(path)
         }
         _ => None,
     };
+    if let Some(w) = checkpoint.as_mut()
+        && interrupted
+    {
+        w.write(sim.as_ref())?;
+        eprintln!(
+            "checkpoint of step {} written to {}: continue with `blastwave resume {}`",
+            sim.steps(),
+            w.path().display(),
+            w.path().display()
+        );
+    }
     result.map_err(|e| anyhow::Error::new(e).context(format!("scene '{}'", scene.name)))?;
     let d = last.diagnostics;
     let shock = scene.blast.as_ref().map(|_| {
@@ -650,6 +822,7 @@ fn run_one(
         front_radius: d.front_radius,
         l1_density: exact.as_deref().and_then(|e| blastwave::reference::l1_density(e, &last)),
         snapshot: snap_path,
+        checkpoint: checkpoint.filter(|w| w.in_file().is_some()),
         last,
         cpu_s: 0.0,
     })

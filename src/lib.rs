@@ -17,6 +17,8 @@
 
 pub mod analysis;
 pub mod bench;
+pub mod checkpoint;
+pub mod codec;
 pub mod cputime;
 pub mod diagnostics;
 pub mod driver;

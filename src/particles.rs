@@ -4,8 +4,10 @@
 
 use crate::space::Vector;
 
-/// The state of one particle that every scheme shares (units: simulation units).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// The state of one particle that every scheme shares (units: simulation units). Every field is
+/// kept in a checkpoint (serde), so a field added here is restored with the rest.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(bound = "V: Vector")]
 pub struct Particle<V> {
     /// Position (length).
     pub pos: V,

@@ -21,6 +21,8 @@ pub trait Vector:
     + AddAssign
     + SubAssign
     + Neg<Output = Self>
+    + serde::Serialize
+    + serde::de::DeserializeOwned
     + 'static
 {
     /// Number of spatial dimensions.
@@ -50,7 +52,7 @@ pub trait Vector:
 }
 
 /// A one-dimensional vector.
-#[derive(Clone, Copy, Debug, Default, PartialEq, PartialOrd)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, PartialOrd, serde::Serialize, serde::Deserialize)]
 pub struct V1(pub f64);
 
 impl Add for V1 {

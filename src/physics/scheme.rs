@@ -70,8 +70,8 @@ pub struct TimestepFactors {
 pub trait Scheme<V: Vector>: Send + Sync + 'static {
     /// The smoothing kernel.
     type Kernel: Kernel;
-    /// The scheme's own per-particle fields.
-    type Extra: Copy + Default + Send + Sync + std::fmt::Debug;
+    /// The scheme's own per-particle fields (kept in a checkpoint: serde).
+    type Extra: Copy + Default + Send + Sync + std::fmt::Debug + serde::Serialize + serde::de::DeserializeOwned;
     /// What a neighbour contributes to the scheme's own density sums.
     type DensityNbr: Copy + Send + Sync;
     /// The scheme's own density sums of one particle (`()` if it has none).

@@ -52,6 +52,11 @@ pub(crate) trait Passes<V: Point>: Send {
     fn permute(&mut self, perm: &[usize]);
     /// The scheme's own fields, for a frame.
     fn columns(&self) -> Vec<Column>;
+    /// The scheme's per-particle fields, encoded (for a checkpoint).
+    fn save_extra(&self) -> crate::Result<Vec<u8>>;
+    /// Restores the fields of `n` particles that [`Passes::save_extra`] encoded; no kept
+    /// neighbour index survives.
+    fn restore_extra(&mut self, bytes: &[u8], n: usize) -> crate::Result<()>;
 }
 
 /// A scheme and its per-particle fields, with the loops that run it.
@@ -476,5 +481,19 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
             .enumerate()
             .map(|(k, field)| Column { field: *field, values: self.extra.iter().map(|x| s.field(x, k)).collect() })
             .collect()
+    }
+
+    fn save_extra(&self) -> crate::Result<Vec<u8>> {
+        crate::codec::encode(&self.extra)
+    }
+
+    fn restore_extra(&mut self, bytes: &[u8], n: usize) -> crate::Result<()> {
+        let extra: Vec<S::Extra> = crate::codec::decode(bytes, "the scheme's fields")?;
+        if extra.len() != n {
+            return Err(crate::Error::input(format!("the scheme's fields of {} particles, not {n}", extra.len())));
+        }
+        self.extra = extra;
+        self.cache = None;
+        Ok(())
     }
 }

@@ -5,11 +5,13 @@
 //! for it.
 //!
 //! Files: this one (the simulation and [`Sim`]), `loops.rs` (the pair loops over neighbour lists,
-//! generic over the scheme), [`integrate`] (leapfrog and kick–drift–kick).
+//! generic over the scheme), [`integrate`] (leapfrog and kick–drift–kick), `state.rs` (the
+//! complete state out and back in, for checkpoints).
 
 mod individual;
 pub mod integrate;
 mod loops;
+mod state;
 pub mod timebins;
 
 use crate::diagnostics;
@@ -24,6 +26,7 @@ use crate::scene::{Scene, generate};
 use crate::smoothing;
 use crate::space::{DVec2, DVec3, V1};
 use loops::{MakeRunner, Passes, Work};
+pub use state::State;
 use timebins::{Clock, Timeline};
 
 /// Options of a run that are not part of the scene.
@@ -74,6 +77,8 @@ pub trait Sim: Send {
     fn diagnostics(&self) -> Diagnostics;
     /// A self-contained copy of the current state for an observer.
     fn frame(&self) -> Frame;
+    /// The complete evolving state, from which [`restore`] continues with the same bits.
+    fn save_state(&self) -> Result<State>;
 }
 
 /// Builds the simulation of `scene`, choosing the instance for its dimension, kernel and scheme.
@@ -82,6 +87,17 @@ pub fn build(scene: &Scene, opts: &RunOptions) -> Result<Box<dyn Sim>> {
         1 => Ok(Box::new(Simulation::<V1>::new(scene, opts)?)),
         2 => Ok(Box::new(Simulation::<DVec2>::new(scene, opts)?)),
         3 => Ok(Box::new(Simulation::<DVec3>::new(scene, opts)?)),
+        d => Err(Error::input(format!("dim must be 1, 2 or 3 (got {d})"))),
+    }
+}
+
+/// The simulation of `scene` continued from `state` (saved by [`Sim::save_state`] from a run of
+/// `scene`), with `opts`.
+pub fn restore(scene: &Scene, state: &State, opts: &RunOptions) -> Result<Box<dyn Sim>> {
+    match scene.dim {
+        1 => Ok(Box::new(Simulation::<V1>::from_state(scene, state, opts)?)),
+        2 => Ok(Box::new(Simulation::<DVec2>::from_state(scene, state, opts)?)),
+        3 => Ok(Box::new(Simulation::<DVec3>::from_state(scene, state, opts)?)),
         d => Err(Error::input(format!("dim must be 1, 2 or 3 (got {d})"))),
     }
 }
@@ -387,5 +403,9 @@ impl<V: Point> Sim for Simulation<V> {
             diagnostics: self.diagnostics(),
             timebins: self.timebins(),
         }
+    }
+
+    fn save_state(&self) -> Result<State> {
+        Simulation::save_state(self)
     }
 }

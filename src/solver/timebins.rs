@@ -11,7 +11,7 @@ use crate::space::Vector;
 pub const MAX_BIN: u8 = 40;
 
 /// The integer timeline of a run.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Timeline {
     /// Length of one tick (time).
     pub tick: f64,
@@ -62,7 +62,8 @@ pub fn ticks(b: u8) -> u64 {
 }
 
 /// A particle's place on the timeline and its kicked (half-step) state.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(bound = "V: Vector")]
 pub struct Clock<V> {
     /// The velocity after the opening half kick, v_n + a_n dt/2, which drifts the position.
     pub v_half: V,

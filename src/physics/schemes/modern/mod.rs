@@ -133,7 +133,7 @@ pub struct Modern<K, const VISC: bool, const ENERGY: bool, const COND: bool> {
 }
 
 /// The modern scheme's per-particle fields.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
 pub struct Extra {
     /// Omega_i (dimensionless).
     pub omega: f64,

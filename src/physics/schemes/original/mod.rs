@@ -126,7 +126,7 @@ pub struct Original<K, const GRAD_H: bool, const VISC: bool, const ENERGY: bool>
 }
 
 /// The grad-h factor Omega of a particle (1 for the symmetric form).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
 pub struct Extra {
     /// Omega_i = 1 + h_i/(d rho_i) d rho_i/d h_i (dimensionless).
     pub omega: f64,

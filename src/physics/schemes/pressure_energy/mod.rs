@@ -81,7 +81,7 @@ pub struct PressureEnergy<K, const VISC: bool, const COND: bool> {
 }
 
 /// The scheme's per-particle fields.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Extra {
     /// F_i of the grad-h correction f_ij = 1 - F_i / (m_j u_j) (mass x velocity^2).
     pub grad_h: f64,
