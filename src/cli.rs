@@ -89,7 +89,8 @@ enum Command {
     /// the end. To keep checkpointing, give --checkpoint again (the same file is replaced).
     Resume {
         /// The checkpoint file.
-        checkpoint: PathBuf,
+        #[arg(value_name = "CHECKPOINT")]
+        file: PathBuf,
         #[command(flatten)]
         common: Common,
     },
@@ -199,7 +200,7 @@ struct Common {
     #[arg(long, value_name = "K", requires = "checkpoint", conflicts_with = "checkpoint_wall")]
     checkpoint_every: Option<u64>,
     /// Write the checkpoint whenever this much wall time has passed since the last.
-    #[arg(long, value_name = "SECONDS", requires = "checkpoint")]
+    #[arg(long, value_name = "SECONDS", requires = "checkpoint", allow_negative_numbers = true)]
     checkpoint_wall: Option<f64>,
     /// Neighbour search (default: kdtree; resume: the checkpoint's).
     #[arg(long, value_enum)]
@@ -248,7 +249,7 @@ fn run_command() -> i32 {
         Some(Command::Compare { scenes, vary, common }) => setups::plan_compare(&scenes, &common.sets, &vary)
             .map_err(Into::into)
             .and_then(|p| run_plans(&p, &common, true)),
-        Some(Command::Resume { checkpoint, common }) => resume(&checkpoint, &common),
+        Some(Command::Resume { file, common }) => resume(&file, &common),
         Some(Command::Scenes { show, sets }) => scenes(show.as_deref(), &sets),
         Some(Command::Verify { cases, resolution, convergence, json, sets }) => {
             let overrides = match sets.overrides() {

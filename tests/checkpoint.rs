@@ -93,7 +93,12 @@ fn a_sedov_scene_with_individual_steps_resumes_bitwise() {
     // index kept between substeps is not (it is rebuilt at the first step after the resume)
     let mut s = scene("sedov-2d", Some(600));
     s.physics.stepping = Stepping::Individual { dt_max: None };
-    for n in [5, 40] {
+    let mut sim = build(&s, &RunOptions::default()).expect("build");
+    blastwave::driver::run_to_end(sim.as_mut()).expect("run");
+    let total = sim.steps();
+    assert!(total >= 30, "{total} steps");
+    // early (the first Morton sort after the resume), and halfway (the whole run)
+    for n in [3, total / 2] {
         resumed_equals_straight(&s, n);
     }
 }
