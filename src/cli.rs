@@ -463,7 +463,8 @@ fn run_plans(plans: &[Planned], c: &Common, compare: bool) -> anyhow::Result<()>
         }
         scenes.push(s);
     }
-    let opts = RunOptions { neighbours: c.neighbours.unwrap_or_default(), max_steps: c.max_steps, ..Default::default() };
+    let opts =
+        RunOptions { neighbours: c.neighbours.unwrap_or_default(), max_steps: c.max_steps, ..Default::default() };
     run_built(&scenes, c, compare, &scene_files(plans), None, &|scene| build(scene, &opts))
 }
 
@@ -557,9 +558,7 @@ fn run_built(
     if let Some(r) = &resumed {
         // a resumed run may keep its checkpoint in the file it came from (replaced atomically by
         // later states of the same run); no other output may be that file
-        if let Some(f) =
-            files.iter().find(|f| f.flag != "--checkpoint" && outputs::same_file(&f.path, r.file))
-        {
+        if let Some(f) = files.iter().find(|f| f.flag != "--checkpoint" && outputs::same_file(&f.path, r.file)) {
             return Err(Error::input(format!(
                 "{} {}: is the checkpoint being resumed; refusing to overwrite an input",
                 f.flag,
@@ -618,7 +617,8 @@ fn run_built(
                 let logger = output.scene_logger(k, scene, c, compare);
                 scope.spawn(move || {
                     let mut logger = logger?;
-                    let run = || pool.install(|| run_one(scene, sim, c.max_steps, &mut logger, snap, ckpt, &bar, panic_at));
+                    let run =
+                        || pool.install(|| run_one(scene, sim, c.max_steps, &mut logger, snap, ckpt, &bar, panic_at));
                     // a panic (a bug) ends this scene with one error line; the others go on and
                     // the recording is closed as after any failure
                     let mut summary =

@@ -33,7 +33,10 @@ mod tests {
     fn floats_come_back_with_their_bits() {
         let v = vec![0.1, -0.0, f64::MIN_POSITIVE / 3.0, f64::NAN, f64::INFINITY, 1e300, std::f64::consts::PI];
         let back: Vec<f64> = decode(&encode(&v).expect("encode"), "test").expect("decode");
-        assert_eq!(v.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), back.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+        assert_eq!(
+            v.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            back.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        );
     }
 
     #[test]

@@ -222,7 +222,17 @@ fn checkpoint_flags_and_outputs_are_checked_before_running() {
     // clap's own refusals (exit 2): a cadence without a file, both cadences
     let o = blastwave(&["run", "square-2d", "--headless", "--checkpoint-every", "3"]);
     assert_eq!(o.status.code(), Some(2));
-    let o = blastwave(&["run", "square-2d", "--headless", "--checkpoint", c, "--checkpoint-every", "3", "--checkpoint-wall", "1"]);
+    let o = blastwave(&[
+        "run",
+        "square-2d",
+        "--headless",
+        "--checkpoint",
+        c,
+        "--checkpoint-every",
+        "3",
+        "--checkpoint-wall",
+        "1",
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(!ckpt.exists(), "nothing was written by a refused run");
 
@@ -303,7 +313,17 @@ fn a_signal_writes_the_checkpoint_of_the_interrupted_step() {
 
     let (straight, resumed) = (dir.join("straight.csv"), dir.join("resumed.csv"));
     let end = (step + 3).to_string();
-    ok(&blastwave(&["run", "square-2d", "--t-end", "1e6", "--headless", "--max-steps", &end, "--snapshot", s(&straight)]));
+    ok(&blastwave(&[
+        "run",
+        "square-2d",
+        "--t-end",
+        "1e6",
+        "--headless",
+        "--max-steps",
+        &end,
+        "--snapshot",
+        s(&straight),
+    ]));
     ok(&blastwave(&["resume", s(&ckpt), "--headless", "--max-steps", &end, "--snapshot", s(&resumed)]));
     assert_eq!(std::fs::read(&straight).expect("a"), std::fs::read(&resumed).expect("b"));
     let _ = std::fs::remove_dir_all(dir);
