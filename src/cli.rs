@@ -592,7 +592,7 @@ fn run_built(
         cpu0.push(pool.cpu_seconds());
         sims.push(pool.install(|| make(scene))?);
     }
-    let output = Output::open(&scenes, c, compare)?;
+    let output = Output::open(scenes, c, compare)?;
 
     let show_progress = !c.quiet && std::io::stderr().is_terminal();
     let multi = MultiProgress::with_draw_target(if show_progress {
