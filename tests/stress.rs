@@ -222,6 +222,24 @@ fn hundred_thousand_steps_of_square_2d() {
     assert_conserved("long", &e, -0.04, 1e-3);
 }
 
+/// Soak (issue 11): the dense square to t = 100 (100 times its preset's end) and the asymmetric
+/// cloud to t = 20 (17x) at about 1000 particles: long free expansions end with a finite state and
+/// momentum conserved to 1e-12 of its scale (the pair forces are antisymmetric term by term).
+#[test]
+fn soak_square_2d_dense_to_100_and_asymmetric_2d_to_20() {
+    for (name, t_end) in [("square-2d-dense", 100.0), ("asymmetric-2d", 20.0)] {
+        let mut s = preset(name).expect("preset").with_particles(1000).expect("rescale");
+        s.t_end = t_end;
+        let mut sim = build(&s, &RunOptions::default()).expect("build");
+        let e = run(name, sim.as_mut(), 50).expect("the run stays finite");
+        assert_eq!(sim.time(), t_end, "{name}: the run reaches its end");
+        let p1 = momentum(&e.state);
+        let dp = norm([p1[0] - e.p0[0], p1[1] - e.p0[1], p1[2] - e.p0[2]]);
+        let scale: f64 = (0..e.state.len()).map(|i| e.state.masses[i] * norm(e.state.velocities[i])).sum();
+        assert!(scale > 0.0 && dp <= 1e-12 * scale, "{name}: momentum changed by {dp:e}, scale {scale:e}");
+    }
+}
+
 /// Particles 0 and 1 a hair apart (1e-12 h), particles 2 and 3 exactly on top of each other:
 /// the density sum is fine (W(0) is finite) and a coincident pair exerts no force, so the run
 /// goes on and the pairs are pushed apart by their neighbours. The energy budget is that of the
