@@ -80,9 +80,10 @@ pub struct Clock<V> {
     pub drift_acc: V,
     /// See `drift_acc`.
     pub drift_dudt: f64,
-    /// The opening half of the last kick from pairs on shorter clocks, which the predicted
-    /// velocity takes with that pair's next kick (as the full velocity of kick–drift–kick takes
-    /// the opening half kick at the step's end).
+    /// The opening half of the last kick from pairs on shorter clocks: the predicted velocity
+    /// takes it at their next kick, with that kick's closing half and less what the ramp of
+    /// `fine_acc` predicted since (as the full velocity of kick–drift–kick takes the opening
+    /// half kick at the step's end).
     pub pending_dv: V,
     /// See `pending_dv`: internal energy.
     pub pending_du: f64,
