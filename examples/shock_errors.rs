@@ -19,8 +19,8 @@ use blastwave::solver::{RunOptions, build};
 /// Prints the time bins every `every` steps (`SHOW_BINS`).
 struct ShowBins {
     every: Option<u64>,
-    /// The total energy of the first frame seen (the reference of dE/E).
-    e0: Option<f64>,
+    /// The total energy at t = 0 (the reference of dE/E).
+    e0: f64,
 }
 
 impl blastwave::driver::Observer for ShowBins {
@@ -31,7 +31,7 @@ impl blastwave::driver::Observer for ShowBins {
         if let Some(f) = frame {
             let d = &f.diagnostics;
             let (step, t) = (sim.steps(), sim.time());
-            let e0 = *self.e0.get_or_insert(d.total);
+            let e0 = self.e0;
             println!(
                 "  step {step} t {t:.5} dt {:.2e} dE/E {:+.2e} active {:.4} bins (dt_max/2^k) {:?}",
                 d.dt,
@@ -82,7 +82,7 @@ fn run(scene: &Scene) -> Result<(Frame, Frame, f64, u64), Box<dyn std::error::Er
     let cpu_setup = blastwave::cputime::process_cpu_seconds() - cpu0;
     println!("  set-up (initial h, blast, first forces): CPU {cpu_setup:.2} s");
     let every = std::env::var("SHOW_BINS").ok().and_then(|v| v.parse::<u64>().ok()).filter(|&k| k > 0);
-    let mut bins = ShowBins { every, e0: Some(first.diagnostics.total) };
+    let mut bins = ShowBins { every, e0: first.diagnostics.total };
     blastwave::driver::run(sim.as_mut(), &mut [&mut bins], &|| false)?;
     let f = sim.frame();
     let cpu = blastwave::cputime::process_cpu_seconds() - cpu0;

@@ -8,11 +8,14 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+
 use blastwave::checkpoint::{self, FORMAT_VERSION, HEADER_LEN};
 use blastwave::physics::Stepping;
 use blastwave::scene::Scene;
 use blastwave::scene::presets::preset;
 use blastwave::solver::{RunOptions, Sim, build, restore};
+use common::blastwave;
 
 fn scene(name: &str, particles: Option<u64>) -> Scene {
     let s = preset(name).expect("preset");
@@ -124,10 +127,6 @@ fn a_state_is_refused_by_a_scene_it_does_not_fit() {
 }
 
 // ---- the command line -------------------------------------------------------------------
-
-fn blastwave(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_blastwave")).args(args).env("CI", "1").output().expect("run blastwave")
-}
 
 fn scratch(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("blastwave-ckpt-{tag}-{}", std::process::id()));

@@ -1,22 +1,9 @@
 //! The command line: exit codes, one-line errors for bad input (refused before running), the
 //! snapshot contract, and `scenes`.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn blastwave(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_blastwave")).args(args).env("CI", "1").output().expect("run blastwave")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("blastwave-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("tmp dir");
-    dir.join(name)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{blastwave, stderr, tmp};
 
 /// Asserts exit code 2 and a single error line mentioning `needle`.
 fn refused(args: &[&str], needle: &str) {

@@ -2,26 +2,11 @@
 //! that runs scenes, `compare --vary` sweeps and `SCENE@KEY=VALUE`, refusals with exit 2 naming the
 //! key, and the round trip `scenes --show X --set k=v` -> file -> run, bitwise.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn blastwave(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_blastwave")).args(args).env("CI", "1").output().expect("run blastwave")
-}
+use std::process::Output;
 
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("blastwave-setups-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("tmp dir");
-    dir.join(name)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use common::{blastwave, stderr, stdout, tmp};
 
 /// Asserts exit code 2, one error line, naming every one of `needles`.
 fn refused(args: &[&str], needles: &[&str]) {

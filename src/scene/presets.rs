@@ -98,8 +98,9 @@ fn sedov(dim: usize, spacing: f64) -> Scene {
     // 0.071), density peak -0.7% and -3.6% from R_s
     s.physics = modern_physics(gamma, 0.5);
     // a blast is a thin hot shell in cold gas at rest: individual steps. Measured on sedov-3d
-    // (32^3, t = 0.05): 330,608 particle updates against 2,228,224 with one global dt, CPU 13.8 s
-    // against 35.0 s, sL1 0.0652 against 0.0645, total-energy change -1.0e-3 against -1.6e-3
+    // (32^3, t = 0.05, 2 threads): 330,608 particle updates against 2,228,224 with one global dt,
+    // CPU 13.8 s (wall 7.6) against 35.1 s (wall 18.3), sL1 0.0652 against 0.0645, total-energy
+    // change -1.0e-3 against -1.6e-3
     s.physics.stepping = Stepping::Individual { dt_max: None };
     s.blast = Some(Blast { energy: 1.0, center: vec![0.0; dim], measured: None });
     s

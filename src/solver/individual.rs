@@ -47,7 +47,8 @@ impl<V: Point> Simulation<V> {
         let first = if self.passes.has_energy() { integrate::FIRST_STEP_FRACTION } else { 1.0 };
         let factors = self.scene.physics.timestep_factors();
         let mut dt = vec![0.0; n];
-        self.passes.timesteps(&self.particles, &vec![true; n], &factors, &mut dt);
+        let active = vec![true; n];
+        self.passes.timesteps(&self.particles, &active, &factors, &mut dt);
         self.clocks = vec![Clock::default(); n];
         for i in 0..n {
             let b = self.bin(&tl, i, dt[i] * first)?;
@@ -55,7 +56,6 @@ impl<V: Point> Simulation<V> {
             self.clocks[i].open(&tl, 0, b, p.vel, p.acc, p.u, p.dudt);
         }
         // the first kicks of the pairs whose particles start in different bins
-        let active = vec![true; n];
         let touched: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
         self.exchange(&tl, &active, &touched, &vec![0; n], 0);
         self.timeline = Some(tl);
@@ -73,7 +73,7 @@ impl<V: Point> Simulation<V> {
         let pc = PairClocks { active, touched, begin, end: &end, now, tick: tl.tick };
         let mut ex = vec![Exchange::default(); n];
         let work = Work { groups: &self.groups, active: Some(active), limiter: None, reuse_search: true };
-        self.passes.exchange(&self.particles, &work, &pc, &mut ex);
+        self.passes.exchange(&work, &pc, &mut ex);
         let tl = *tl;
         self.particles
             .par_iter_mut()

@@ -50,7 +50,7 @@ pub(crate) trait Passes<V: Point>: Send {
     fn timestep(&self, parts: &[Particle<V>], c: &TimestepFactors) -> (f64, usize);
     /// Individual stepping's pair exchange after the force pass of `work` and the new steps
     /// (see [`Exchange`]): into `out`, for every particle of `clocks`.
-    fn exchange(&self, parts: &[Particle<V>], work: &Work<'_>, clocks: &PairClocks<'_>, out: &mut [Exchange<V>]);
+    fn exchange(&self, work: &Work<'_>, clocks: &PairClocks<'_>, out: &mut [Exchange<V>]);
     /// Reorders the scheme's fields as the particles were (new k = old `perm[k]`).
     fn permute(&mut self, perm: &[usize]);
     /// The scheme's own fields, for a frame.
@@ -67,10 +67,19 @@ pub(crate) struct Runner<V: Point, S: Scheme<V>> {
     scheme: S,
     extra: Vec<S::Extra>,
     cache: Option<Cached<V>>,
-    /// Individual stepping: the positions and the force-pass view of every particle at the
-    /// last force pass, for the pair exchange that follows it.
-    last: Option<(Vec<V>, Vec<S::ForceNbr>)>,
+    /// Individual stepping: what the last force pass saw, for the pair exchange that follows it.
+    last: Option<ForceView<V, S::ForceNbr>>,
     _dim: std::marker::PhantomData<V>,
+}
+
+/// Every particle as a force pass saw it: the pair exchange after it evaluates the same pairs
+/// from the same state, so that both particles of a pair get exactly opposite kicks.
+struct ForceView<V, N> {
+    pos: Vec<V>,
+    nbr: Vec<N>,
+    /// The supports (length) and their squares.
+    support: Vec<f64>,
+    support2: Vec<f64>,
 }
 
 /// Builds the [`Runner`] of whatever scheme it is handed.
@@ -448,7 +457,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     }
                 },
             );
-        self.last = work.reuse_search.then(|| (pos.to_vec(), nbr));
+        self.last = work.reuse_search.then(|| ForceView { pos: pos.to_vec(), nbr, support, support2 });
     }
 }
 
@@ -536,14 +545,12 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         best
     }
 
-    fn exchange(&self, parts: &[Particle<V>], work: &Work<'_>, clocks: &PairClocks<'_>, out: &mut [Exchange<V>]) {
-        let (Some(cache), Some((pos, nbr))) = (&self.cache, &self.last) else {
+    fn exchange(&self, work: &Work<'_>, clocks: &PairClocks<'_>, out: &mut [Exchange<V>]) {
+        let (Some(cache), Some(ForceView { pos, nbr, support, support2 })) = (&self.cache, &self.last) else {
             unreachable!("the pair exchange follows a force pass of individual stepping")
         };
         let search = &cache.search;
         let scheme = &self.scheme;
-        let support: Vec<f64> = parts.iter().map(|p| S::Kernel::SUPPORT * p.h).collect();
-        let support2: Vec<f64> = support.iter().map(|s| s * s).collect();
         let PairClocks { active, touched, begin, end, now, tick } = *clocks;
         let member = |i: usize| active[i] || touched[i].load(Ordering::Relaxed);
         split(out, work.groups).into_par_iter().zip(work.groups.par_iter()).for_each_init(

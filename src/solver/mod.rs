@@ -180,11 +180,7 @@ impl<V: Point> Simulation<V> {
         if let Some(blast) = &scene.blast {
             sim.deposit_blast(blast.energy, &V::from_slice(&blast.center));
         }
-        // individual stepping keeps the index and the force pass's view for the pair exchange
-        // of its first kicks
-        let individual = scene.physics.stepping.dt_max(scene.t_end).is_some();
-        let work = Work { groups: &sim.groups, active: None, limiter: None, reuse_search: individual };
-        sim.passes.evaluate(&mut sim.particles, sim.opts.neighbours, &work);
+        sim.refresh();
         sim.check()?;
         sim.active_last = sim.particles.len();
         if let Some((_, count)) = scene.physics.stepping.dt_max(scene.t_end) {
@@ -202,7 +198,10 @@ impl<V: Point> Simulation<V> {
     /// Recomputes every derivative (h, density, forces) after the particles were changed by hand
     /// (a test, a custom set-up).
     pub fn refresh(&mut self) {
-        let work = Work { groups: &self.groups, active: None, limiter: None, reuse_search: false };
+        // individual stepping keeps the index and the force pass's view: the pair exchange of
+        // the first kicks (at t = 0) evaluates the same pairs
+        let individual = self.scene.physics.stepping.dt_max(self.scene.t_end).is_some();
+        let work = Work { groups: &self.groups, active: None, limiter: None, reuse_search: individual };
         self.passes.evaluate(&mut self.particles, self.opts.neighbours, &work);
     }
 

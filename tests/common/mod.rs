@@ -1,8 +1,33 @@
 //! Helpers shared by the integration tests (not a test target of its own).
 #![allow(dead_code)]
 
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
 use blastwave::scene::Scene;
 use blastwave::solver::{RunOptions, build};
+
+/// Runs the binary with `args` (with `CI` set: no viewer is spawned) and collects its output.
+pub fn blastwave(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_blastwave")).args(args).env("CI", "1").output().expect("run blastwave")
+}
+
+/// A path named `name` in a temporary directory of this test binary and process.
+pub fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("blastwave-{}-{}", env!("CARGO_CRATE_NAME"), std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp dir");
+    dir.join(name)
+}
+
+/// A process's standard error as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A process's standard output as text.
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
 
 /// The `stats/` entities of the recording contract (DESIGN 8), as the tests state it
 /// independently of the recorder.
