@@ -52,6 +52,69 @@ pub fn density_sum<V: Vector, K: Kernel>(i: usize, h: f64, pos: &[V], mass: &[f6
     s
 }
 
+/// The candidates of one particle within a radius, with their squared distances and masses
+/// side by side: the Newton–Raphson solve sums over them several times, and reading two
+/// contiguous arrays costs less than gathering positions by index each time (measured below in
+/// the loops' commit). The sums over it are the same bits as [`density_sum`] over `idx`.
+#[derive(Clone, Debug, Default)]
+pub struct Near {
+    /// Indices, ascending.
+    pub idx: Vec<u32>,
+    /// |r_i - r_j|^2 (length^2).
+    pub r2: Vec<f64>,
+    /// m_j (mass).
+    pub m: Vec<f64>,
+}
+
+impl Near {
+    /// Keeps the `candidates` (sorted) within `radius` of particle i: the exact gather test
+    /// |r_j - r_i|^2 < radius^2 every search shares (as [`within`]).
+    #[inline]
+    pub fn fill<V: Vector>(&mut self, i: usize, radius: f64, pos: &[V], mass: &[f64], candidates: &[u32]) {
+        let p = pos[i];
+        let lim = radius * radius;
+        self.idx.clear();
+        self.r2.clear();
+        self.m.clear();
+        for &j in candidates {
+            let r2 = (p - pos[j as usize]).norm2();
+            if r2 < lim {
+                self.idx.push(j);
+                self.r2.push(r2);
+                self.m.push(mass[j as usize]);
+            }
+        }
+    }
+
+    /// Number of candidates kept.
+    pub fn len(&self) -> usize {
+        self.idx.len()
+    }
+
+    /// Whether none is.
+    pub fn is_empty(&self) -> bool {
+        self.idx.is_empty()
+    }
+
+    /// The density sum at `h` over these candidates (see [`density_sum`]).
+    #[inline]
+    pub fn density<K: Kernel>(&self, h: f64, d: usize) -> DensitySum {
+        let support2 = (K::SUPPORT * h) * (K::SUPPORT * h);
+        let scale = Scale::new::<K>(h, d);
+        let mut s = DensitySum::default();
+        for (&r2, &m) in self.r2.iter().zip(&self.m) {
+            if r2 >= support2 {
+                continue;
+            }
+            let r = r2.sqrt();
+            s.rho += m * K::w_with(r, h, &scale, d);
+            s.drho_dh += m * K::dw_dh_with(r, h, &scale, d);
+            s.count += 1;
+        }
+        s
+    }
+}
+
 /// Iterates h = hfact (m / rho(h))^(1/d) to consistency, each step by a factor between
 /// [`INITIAL_H_SHRINK`] and [`INITIAL_H_GROW`]; returns the densities and neighbour counts of the
 /// last iteration (at the h before its update).
@@ -122,11 +185,27 @@ pub fn solve_h<V: Vector, K: Kernel>(
     mass: &[f64],
     candidates: &[u32],
 ) -> (f64, HOutcome) {
-    let d = V::DIM as i32;
-    let target = mass[i] * hfact.powi(d);
+    let mut near = Near::default();
+    near.fill(i, f64::INFINITY, pos, mass, candidates);
+    solve_near::<K>(h_start, h_limit, hfact, tolerance, mass[i], V::DIM, &near)
+}
+
+/// [`solve_h`] over candidates already gathered with their distances ([`Near`]), for a particle
+/// of mass `m` in `d` dimensions.
+pub fn solve_near<K: Kernel>(
+    h_start: f64,
+    h_limit: f64,
+    hfact: f64,
+    tolerance: f64,
+    m: f64,
+    d: usize,
+    near: &Near,
+) -> (f64, HOutcome) {
+    let di = d as i32;
+    let target = m * hfact.powi(di);
     let f = |h: f64| -> (f64, f64) {
-        let s = density_sum::<V, K>(i, h, pos, mass, candidates);
-        let rho_h = target / h.powi(d);
+        let s = near.density::<K>(h, d);
+        let rho_h = target / h.powi(di);
         (s.rho - rho_h, s.drho_dh + d as f64 * rho_h / h)
     };
     // the caller guarantees 0 < h_start < h_limit / 1.25; keep the bracket ordered regardless
@@ -179,24 +258,24 @@ pub fn within<V: Vector>(i: usize, radius: f64, pos: &[V], candidates: &[u32], o
     out.extend(candidates.iter().copied().filter(|&j| (pos[j as usize] - p).norm2() < r2));
 }
 
-/// The Newton–Raphson h of particle i, exactly as [`solve_all`] finds it, for one particle.
-/// `near` holds (sorted) the particles within SUPPORT * MARGIN * `h_start` of it; `wider(r, out)`
-/// fills `out` (sorted) with those within `r`. Returns the final h and leaves in `list` the
-/// exact gather list at it (r < SUPPORT h). `h_start` must be positive and finite.
+/// The Newton–Raphson h of particle i (mass `m`, `d` dimensions), exactly as [`solve_all`]
+/// finds it, for one particle. `near` holds the particles within SUPPORT * MARGIN * `h_start`
+/// of it; `wider(r, out)` fills `out` with those within `r`. Returns the final h and which list
+/// covers its support (every particle with r < SUPPORT h, and maybe more): `near`, or `spare`
+/// (then `true`), filled by a wider search. `h_start` must be positive and finite.
 #[allow(clippy::too_many_arguments)]
-pub fn solve_one<V: Vector, K: Kernel>(
-    i: usize,
+pub fn solve_one<K: Kernel>(
     h_start: f64,
     hfact: f64,
     tolerance: f64,
-    pos: &[V],
-    mass: &[f64],
-    near: &[u32],
-    mut wider: impl FnMut(f64, &mut Vec<u32>),
-    list: &mut Vec<u32>,
-) -> f64 {
+    m: f64,
+    d: usize,
+    near: &Near,
+    mut wider: impl FnMut(f64, &mut Near),
+    spare: &mut Near,
+) -> (f64, bool) {
     let limit = MARGIN * h_start;
-    let (mut h, outcome) = solve_h::<V, K>(i, h_start, limit, hfact, tolerance, pos, mass, near);
+    let (mut h, outcome) = solve_near::<K>(h_start, limit, hfact, tolerance, m, d, near);
     // the retries: (h to start from, new limit), as solve_all's rounds
     let mut next = match outcome {
         HOutcome::Converged => None,
@@ -212,9 +291,9 @@ pub fn solve_one<V: Vector, K: Kernel>(
     let mut alone = false;
     for _ in 0..MAX_ROUNDS {
         let Some((start, l)) = next else { break };
-        wider(K::SUPPORT * l, list);
-        alone = list.len() <= 1;
-        let (hn, outcome) = solve_h::<V, K>(i, start, l, hfact, tolerance, pos, mass, list);
+        wider(K::SUPPORT * l, spare);
+        alone = spare.len() <= 1;
+        let (hn, outcome) = solve_near::<K>(start, l, hfact, tolerance, m, d, spare);
         h = hn;
         next = match outcome {
             HOutcome::Converged => None,
@@ -227,11 +306,11 @@ pub fn solve_one<V: Vector, K: Kernel>(
         h = h_start;
     }
     if h > limit {
-        wider(K::SUPPORT * h, list);
+        wider(K::SUPPORT * h, spare);
+        (h, true)
     } else {
-        within(i, K::SUPPORT * h, pos, near, list);
+        (h, false)
     }
-    h
 }
 
 /// Solves h_i for every particle and returns the exact gather lists (r < SUPPORT h_i): the

@@ -69,8 +69,25 @@ pub(crate) struct Runner<V: Point, S: Scheme<V>> {
     cache: Option<Cached<V>>,
     /// Individual stepping: what the last force pass saw, for the pair exchange that follows it.
     last: Option<ForceView<V, S::ForceNbr>>,
+    /// Individual stepping: each group's pairs that the last force pass found (see [`Pairs`]),
+    /// kept allocated between passes.
+    pairs: Vec<GroupPairs>,
     _dim: std::marker::PhantomData<V>,
 }
+
+/// The pairs of one group's active particles that a force pass evaluated: for each active
+/// member in order, `lens` holds how many, and `idx` the partners j (ascending). The pair
+/// exchange that follows walks these instead of searching again (measured in its commit).
+#[derive(Clone, Debug, Default)]
+struct GroupPairs {
+    lens: Vec<u32>,
+    idx: Vec<u32>,
+}
+
+/// The pairs are recorded only when at most this fraction of the particles is active: a pass
+/// with every particle active would hold every pair (tens of MB at 10^5 particles); the
+/// exchange searches again then.
+const RECORD_ACTIVE_FRACTION: f64 = 0.25;
 
 /// Every particle as a force pass saw it: the pair exchange after it evaluates the same pairs
 /// from the same state, so that both particles of a pair get exactly opposite kicks.
@@ -80,6 +97,8 @@ struct ForceView<V, N> {
     /// The supports (length) and their squares.
     support: Vec<f64>,
     support2: Vec<f64>,
+    /// Whether the pass recorded its pairs ([`GroupPairs`]).
+    recorded: bool,
 }
 
 /// Builds the [`Runner`] of whatever scheme it is handed.
@@ -88,7 +107,14 @@ pub(crate) struct MakeRunner;
 impl<V: Point> SchemeVisitor<V> for MakeRunner {
     type Out = Box<dyn Passes<V>>;
     fn visit<S: Scheme<V>>(self, scheme: S) -> Box<dyn Passes<V>> {
-        Box::new(Runner { scheme, extra: Vec::new(), cache: None, last: None, _dim: std::marker::PhantomData })
+        Box::new(Runner {
+            scheme,
+            extra: Vec::new(),
+            cache: None,
+            last: None,
+            pairs: Vec::new(),
+            _dim: std::marker::PhantomData,
+        })
     }
 }
 
@@ -252,8 +278,9 @@ fn sphere<V: Point>(
 struct Buffers<V: Point> {
     scratch: Scratch<V>,
     candidates: Vec<u32>,
-    near: Vec<u32>,
-    list: Vec<u32>,
+    /// A particle's candidates within its reach, and those of a wider search.
+    near: smoothing::Near,
+    spare: smoothing::Near,
     wide: Vec<u32>,
 }
 
@@ -262,8 +289,8 @@ impl<V: Point> Buffers<V> {
         Buffers {
             scratch: search.scratch(),
             candidates: Vec::new(),
-            near: Vec::new(),
-            list: Vec::new(),
+            near: smoothing::Near::default(),
+            spare: smoothing::Near::default(),
             wide: Vec::new(),
         }
     }
@@ -306,45 +333,43 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                             continue;
                         }
                         let p = &mut gp[k];
-                        smoothing::within(i, reach[i], pos, &b.candidates, &mut b.near);
+                        b.near.fill(i, reach[i], pos, mass, &b.candidates);
+                        let mut in_spare = false;
                         if let Smoothing::NewtonRaphson { tolerance } = smoothing {
-                            let Buffers { scratch, list, wide, near, .. } = b;
-                            p.h = smoothing::solve_one::<V, K<V, S>>(
-                                i,
+                            let Buffers { scratch, wide, near, spare, .. } = b;
+                            let (h, wider) = smoothing::solve_one::<K<V, S>>(
                                 p.h,
                                 hfact,
                                 tolerance,
-                                pos,
-                                mass,
+                                mass[i],
+                                d,
                                 near,
                                 |r, out| {
                                     search.gather(scratch, &pos[i], r, wide);
-                                    smoothing::within(i, r, pos, wide, out);
+                                    out.fill(i, r, pos, mass, wide);
                                 },
-                                list,
+                                spare,
                             );
-                        } else {
-                            std::mem::swap(&mut b.list, &mut b.near);
+                            p.h = h;
+                            in_spare = wider;
                         }
+                        let list = if in_spare { &b.spare } else { &b.near };
                         let h = p.h;
-                        let pi = pos[i];
                         let support2 = (support * h) * (support * h);
                         let scale = Scale::new::<K<V, S>>(h, d);
                         let mut base = DensitySum::default();
                         let mut own = S::DensitySum::default();
-                        for &j in &b.list {
-                            let j = j as usize;
-                            let r2 = (pi - pos[j]).norm2();
+                        for ((&j, &r2), &m) in list.idx.iter().zip(&list.r2).zip(&list.m) {
                             if r2 >= support2 {
                                 continue;
                             }
                             let r = r2.sqrt();
                             let w = K::<V, S>::w_with(r, h, &scale, d);
                             let dw_dh = K::<V, S>::dw_dh_with(r, h, &scale, d);
-                            base.rho += mass[j] * w;
-                            base.drho_dh += mass[j] * dw_dh;
+                            base.rho += m * w;
+                            base.drho_dh += m * dw_dh;
                             base.count += 1;
-                            scheme.density_pair(&mut own, &nbr[j], w, dw_dh);
+                            scheme.density_pair(&mut own, &nbr[j as usize], w, dw_dh);
                         }
                         scheme.end_density(p, &mut gx[k], &base, &own);
                     }
@@ -403,13 +428,21 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         search.refresh_supports(&support);
         let search = &*search;
         let limiter = work.limiter.as_ref();
+        let n = parts.len();
+        let active = work.active.map_or(n, |a| a.iter().filter(|&&x| x).count());
+        let record = limiter.is_some() && active as f64 <= RECORD_ACTIVE_FRACTION * n as f64;
+        self.pairs.resize_with(work.groups.len(), GroupPairs::default);
         split(parts, work.groups)
             .into_par_iter()
             .zip(split(&mut self.extra, work.groups))
             .zip(work.groups.par_iter())
+            .zip(self.pairs.par_iter_mut())
             .for_each_init(
                 || Buffers::new(search),
-                |b, ((gp, gx), g)| {
+                |b, (((gp, gx), g), slot)| {
+                    slot.lens.clear();
+                    slot.idx.clear();
+                    let mut slot = record.then_some(slot);
                     let Some((center, half, s_max)) = sphere(pos, g, |i| work.is_active(i), |i| support[i]) else {
                         return;
                     };
@@ -423,6 +456,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         let ri = pos[i];
                         let bin_i = limiter.map_or(0, |l| l.bins[i]);
                         let mut fastest = bin_i;
+                        let before = slot.as_deref().map_or(0, |r| r.idx.len());
                         for &j in &b.candidates {
                             let j = j as usize;
                             if j == i {
@@ -448,7 +482,13 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                             if r2 == 0.0 {
                                 continue;
                             }
+                            if let Some(r) = slot.as_deref_mut() {
+                                r.idx.push(j as u32);
+                            }
                             scheme.force_pair(&mut s, me, &nbr[j], dx, r2);
+                        }
+                        if let Some(r) = slot.as_deref_mut() {
+                            r.lens.push((r.idx.len() - before) as u32);
                         }
                         if let Some(l) = limiter {
                             l.fastest[i].store(fastest, Ordering::Relaxed);
@@ -457,7 +497,8 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     }
                 },
             );
-        self.last = work.reuse_search.then(|| ForceView { pos: pos.to_vec(), nbr, support, support2 });
+        self.last =
+            work.reuse_search.then(|| ForceView { pos: pos.to_vec(), nbr, support, support2, recorded: record });
     }
 }
 
@@ -546,53 +587,118 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
     }
 
     fn exchange(&self, work: &Work<'_>, clocks: &PairClocks<'_>, out: &mut [Exchange<V>]) {
-        let (Some(cache), Some(ForceView { pos, nbr, support, support2 })) = (&self.cache, &self.last) else {
+        let (Some(cache), Some(view)) = (&self.cache, &self.last) else {
             unreachable!("the pair exchange follows a force pass of individual stepping")
         };
-        let search = &cache.search;
+        let ForceView { pos, nbr, support, support2, recorded } = view;
         let scheme = &self.scheme;
         let PairClocks { active, touched, begin, end, now, tick } = *clocks;
         let member = |i: usize| active[i] || touched[i].load(Ordering::Relaxed);
+        // the kicks of pair (x, y) on x, added to `e` (see `Exchange`)
+        let kick = |e: &mut Exchange<V>, x: usize, y: usize| {
+            let (own_close, own_open) = if active[x] { (now - begin[x], end[x] - now) } else { (0, 0) };
+            let close = now - begin[x].max(begin[y]);
+            let open = end[x].min(end[y]) - now;
+            if close == own_close && open == own_open {
+                return;
+            }
+            let dx = pos[x] - pos[y];
+            let r2 = dx.norm2();
+            let mut s = scheme.begin_force(&nbr[x]);
+            scheme.force_pair(&mut s, &nbr[x], &nbr[y], dx, r2);
+            let (a, dudt) = scheme.rates(&s);
+            let wc = 0.5 * tick * (close as f64 - own_close as f64);
+            let wo = 0.5 * tick * (open as f64 - own_open as f64);
+            e.dv_close += a * wc;
+            e.dv_open += a * wo;
+            e.du_close += dudt * wc;
+            e.du_open += dudt * wo;
+            if !active[x] || open != own_open {
+                e.acc_fine += a;
+                e.dudt_fine += dudt;
+            }
+        };
+        if *recorded {
+            // the inactive partners' side: every active y whose recorded pairs hold x, in
+            // ascending y (the groups cover the indices in order)
+            let n = pos.len();
+            let mut start = vec![0u32; n + 1];
+            let rows = || {
+                work.groups.iter().zip(&self.pairs).flat_map(|(g, r)| {
+                    let mut at = 0usize;
+                    g.clone().filter(|&y| active[y]).zip(r.lens.iter()).map(move |(y, &len)| {
+                        let row = &r.idx[at..at + len as usize];
+                        at += len as usize;
+                        (y, row)
+                    })
+                })
+            };
+            for (_, row) in rows() {
+                for &x in row {
+                    if !active[x as usize] {
+                        start[x as usize + 1] += 1;
+                    }
+                }
+            }
+            for k in 0..n {
+                start[k + 1] += start[k];
+            }
+            let mut fill = start.clone();
+            let mut from = vec![0u32; start[n] as usize];
+            for (y, row) in rows() {
+                for &x in row {
+                    if !active[x as usize] {
+                        let f = &mut fill[x as usize];
+                        from[*f as usize] = y as u32;
+                        *f += 1;
+                    }
+                }
+            }
+            split(out, work.groups).into_par_iter().zip(work.groups.par_iter()).zip(self.pairs.par_iter()).for_each(
+                |((go, g), r)| {
+                    // the offset of the next active member's row in r.idx, and its index in r.lens
+                    let (mut at, mut row) = (0usize, 0usize);
+                    for (k, x) in g.clone().enumerate() {
+                        let mut e = Exchange::default();
+                        let partners = if active[x] {
+                            let len = r.lens[row] as usize;
+                            row += 1;
+                            at += len;
+                            &r.idx[at - len..at]
+                        } else {
+                            &from[start[x] as usize..start[x + 1] as usize]
+                        };
+                        for &y in partners {
+                            kick(&mut e, x, y as usize);
+                        }
+                        go[k] = e;
+                    }
+                },
+            );
+            return;
+        }
+        let search = &cache.search;
         split(out, work.groups).into_par_iter().zip(work.groups.par_iter()).for_each_init(
             || Buffers::new(search),
             |b, (go, g)| {
-                let Some((center, half, s_max)) = sphere(pos, g, member, |i| support[i]) else { return };
+                let Some((center, half, s_max)) = sphere(pos, g, member, |i| support[i]) else {
+                    go.fill(Exchange::default());
+                    return;
+                };
                 search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
                 for (k, x) in g.clone().enumerate() {
-                    go[k] = Exchange::default();
-                    if !member(x) {
-                        continue;
-                    }
-                    // the half kicks the force pass gave x: its own step's (none if inactive)
-                    let (own_close, own_open) = if active[x] { (now - begin[x], end[x] - now) } else { (0, 0) };
                     let mut e = Exchange::default();
-                    for &y in &b.candidates {
-                        let y = y as usize;
-                        if y == x || !(active[x] || active[y]) {
-                            continue;
-                        }
-                        let close = now - begin[x].max(begin[y]);
-                        let open = end[x].min(end[y]) - now;
-                        if close == own_close && open == own_open {
-                            continue;
-                        }
-                        let dx = pos[x] - pos[y];
-                        let r2 = dx.norm2();
-                        if !(r2 < support2[x] || r2 < support2[y]) || r2 == 0.0 {
-                            continue;
-                        }
-                        let mut s = scheme.begin_force(&nbr[x]);
-                        scheme.force_pair(&mut s, &nbr[x], &nbr[y], dx, r2);
-                        let (a, dudt) = scheme.rates(&s);
-                        let wc = 0.5 * tick * (close as f64 - own_close as f64);
-                        let wo = 0.5 * tick * (open as f64 - own_open as f64);
-                        e.dv_close += a * wc;
-                        e.dv_open += a * wo;
-                        e.du_close += dudt * wc;
-                        e.du_open += dudt * wo;
-                        if !active[x] || open != own_open {
-                            e.acc_fine += a;
-                            e.dudt_fine += dudt;
+                    if member(x) {
+                        for &y in &b.candidates {
+                            let y = y as usize;
+                            if y == x || !(active[x] || active[y]) {
+                                continue;
+                            }
+                            let r2 = (pos[x] - pos[y]).norm2();
+                            if !(r2 < support2[x] || r2 < support2[y]) || r2 == 0.0 {
+                                continue;
+                            }
+                            kick(&mut e, x, y);
                         }
                     }
                     go[k] = e;
