@@ -9,6 +9,7 @@
 use rayon::prelude::*;
 
 use crate::kernel::{Kernel, Scale};
+use crate::neighbours::search::Search;
 use crate::neighbours::{self, NeighbourList, NeighbourMethod, Point};
 use crate::physics::DensitySum;
 use crate::space::Vector;
@@ -86,6 +87,24 @@ impl Near {
         }
     }
 
+    /// [`Near::fill`] from candidates whose positions and masses were gathered beside them
+    /// (`cpos[c]`, `cmass[c]` of `candidates[c]`): the test reads contiguous memory.
+    #[inline]
+    pub fn fill_from<V: Vector>(&mut self, p: V, radius: f64, candidates: &[u32], cpos: &[V], cmass: &[f64]) {
+        let lim = radius * radius;
+        self.idx.clear();
+        self.r2.clear();
+        self.m.clear();
+        for ((&j, &q), &m) in candidates.iter().zip(cpos).zip(cmass) {
+            let r2 = (p - q).norm2();
+            if r2 < lim {
+                self.idx.push(j);
+                self.r2.push(r2);
+                self.m.push(m);
+            }
+        }
+    }
+
     /// Number of candidates kept.
     pub fn len(&self) -> usize {
         self.idx.len()
@@ -127,10 +146,21 @@ pub fn initial<V: Point, K: Kernel>(
 ) -> Vec<DensitySum> {
     let d = V::DIM;
     let mut sums = Vec::new();
+    // the positions stay: one index serves every iteration (each query's candidates are a
+    // sorted superset, and density_sum applies the same exact test r < SUPPORT h as a gather)
+    let radius: Vec<f64> = h.iter().map(|h| K::SUPPORT * h).collect();
+    let search = Search::build(method, pos, &radius);
     for _ in 0..INITIAL_H_ITERATIONS {
-        let radius: Vec<f64> = h.iter().map(|h| K::SUPPORT * h).collect();
-        let gather = neighbours::gather(method, pos, &radius);
-        sums = (0..pos.len()).into_par_iter().map(|i| density_sum::<V, K>(i, h[i], pos, mass, gather.of(i))).collect();
+        sums = (0..pos.len())
+            .into_par_iter()
+            .map_init(
+                || (search.scratch(), Vec::new()),
+                |(scratch, out), i| {
+                    search.gather(scratch, &pos[i], K::SUPPORT * h[i], out);
+                    density_sum::<V, K>(i, h[i], pos, mass, out)
+                },
+            )
+            .collect();
         let worst = h
             .par_iter_mut()
             .zip(sums.par_iter())

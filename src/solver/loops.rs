@@ -274,6 +274,15 @@ fn sphere<V: Point>(
     Some((V::from_slice(&c), half2.sqrt() * (1.0 + 1e-12), r_max))
 }
 
+/// The positions and `value`s of `candidates`, in their order, into `cpos` and `cval`.
+#[inline]
+fn gather_beside<V: Point>(candidates: &[u32], pos: &[V], value: &[f64], cpos: &mut Vec<V>, cval: &mut Vec<f64>) {
+    cpos.clear();
+    cval.clear();
+    cpos.extend(candidates.iter().map(|&j| pos[j as usize]));
+    cval.extend(candidates.iter().map(|&j| value[j as usize]));
+}
+
 /// Per-thread buffers of the loops.
 struct Buffers<V: Point> {
     scratch: Scratch<V>,
@@ -282,6 +291,10 @@ struct Buffers<V: Point> {
     near: smoothing::Near,
     spare: smoothing::Near,
     wide: Vec<u32>,
+    /// The candidates' positions and a per-candidate value (mass, or squared support) gathered
+    /// beside them once a group: every member's test then reads contiguous memory.
+    cpos: Vec<V>,
+    cval: Vec<f64>,
 }
 
 impl<V: Point> Buffers<V> {
@@ -292,6 +305,8 @@ impl<V: Point> Buffers<V> {
             near: smoothing::Near::default(),
             spare: smoothing::Near::default(),
             wide: Vec::new(),
+            cpos: Vec::new(),
+            cval: Vec::new(),
         }
     }
 }
@@ -328,12 +343,13 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         return;
                     };
                     search.gather(&mut b.scratch, &center, half + r_max, &mut b.candidates);
+                    gather_beside(&b.candidates, pos, mass, &mut b.cpos, &mut b.cval);
                     for (k, i) in g.clone().enumerate() {
                         if !work.is_active(i) {
                             continue;
                         }
                         let p = &mut gp[k];
-                        b.near.fill(i, reach[i], pos, mass, &b.candidates);
+                        b.near.fill_from(pos[i], reach[i], &b.candidates, &b.cpos, &b.cval);
                         let mut in_spare = false;
                         if let Smoothing::NewtonRaphson { tolerance } = smoothing {
                             let Buffers { scratch, wide, near, spare, .. } = b;
@@ -447,6 +463,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         return;
                     };
                     search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
+                    gather_beside(&b.candidates, pos, &support2, &mut b.cpos, &mut b.cval);
                     for (k, i) in g.clone().enumerate() {
                         if !work.is_active(i) {
                             continue;
@@ -454,17 +471,18 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         let me = &nbr[i];
                         let mut s = scheme.begin_force(me);
                         let ri = pos[i];
+                        let s2i = support2[i];
                         let bin_i = limiter.map_or(0, |l| l.bins[i]);
                         let mut fastest = bin_i;
                         let before = slot.as_deref().map_or(0, |r| r.idx.len());
-                        for &j in &b.candidates {
-                            let j = j as usize;
-                            if j == i {
+                        for ((&j, &q), &s2j) in b.candidates.iter().zip(&b.cpos).zip(&b.cval) {
+                            let dx = ri - q;
+                            let r2 = dx.norm2();
+                            if !(r2 < s2i || r2 < s2j) {
                                 continue;
                             }
-                            let dx = ri - pos[j];
-                            let r2 = dx.norm2();
-                            if !(r2 < support2[i] || r2 < support2[j]) {
+                            let j = j as usize;
+                            if j == i {
                                 continue;
                             }
                             if let Some(l) = limiter {
