@@ -172,9 +172,18 @@ fn region_points(scene: &Scene, k: usize, region: &Region) -> Result<Vec<([f64; 
         (Some(RadialProfile::Polytrope { index }), Shape::Ball { center, radius }) => {
             Ok(stretch_polytrope(dim, &pts, center, *radius, *index, region.density, cell_volume))
         }
-        (Some(RadialProfile::Polytrope { index }), Shape::Ellipsoid { center, semi_axes }) => Ok(
-            ellipsoid::stretch_polytrope_ellipsoid(dim, &pts, center, semi_axes, *index, region.density, cell_volume),
-        ),
+        (Some(RadialProfile::Polytrope { index }), Shape::Ellipsoid { center, semi_axes }) => {
+            Ok(ellipsoid::stretch_polytrope_ellipsoid(
+                matches!(region.layout, Layout::Lattice { .. }),
+                dim,
+                &pts,
+                center,
+                semi_axes,
+                *index,
+                region.density,
+                cell_volume,
+            ))
+        }
         _ => {
             let m = region.density * cell_volume;
             Ok(pts.into_iter().map(|x| (x, m, region.density)).collect())

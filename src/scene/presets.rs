@@ -161,12 +161,30 @@ fn gas_ball(dim: usize, spacing: f64) -> Scene {
 const ELLIPSE_2D_SPACING: f64 = 0.0177;
 const ELLIPSOID_3D_SPACING: f64 = 0.0433;
 
-fn dyson(name: &str, semi_axes: &[f64], spacing: f64) -> Scene {
+/// hfact of the Dyson presets (the seed physics otherwise). The lattice stretches unequally: by
+/// t = 1 its spacings along the axes are (1.95, 4.17) times the initial one in 2D and (1.87,
+/// 2.46, 3.96) in 3D, 1.46 and 1.51 times their geometric mean along the most stretched axis,
+/// so at the seed's hfact 1.2 h is only 0.82 and 0.79 of the spacing there and the kernel sums
+/// (density, pressure force) sample the particles unequally along the axes: the semi-axes come
+/// out +5.8e-3 (2D) and -7.5e-3 (3D) off and do not converge with resolution at a fixed
+/// hfact (2D: +7.1e-3, +5.6e-3, +5.8e-3, +4.6e-3 at 1252, 2504, 5008, 10016 particles). These
+/// values keep h at about one spacing or more along the worst axis to t = 1 (1.16 and 0.99).
+/// Measured at the preset resolutions (semi-axes, worst axis): 2D hfact 1.4 +1.5e-3, 1.5
+/// +2.7e-3, 1.6 +2.2e-3, 1.7 +9.0e-4, 1.8 +9.1e-4, 2.0 +1.2e-3; 3D hfact 1.3 -6.6e-3, 1.4
+/// -4.6e-3, 1.5 -2.8e-3 (before the exact-moment lattice of `generate/ellipsoid.rs`). With it
+/// and these values: +5.9e-4 (2D, 7.5 s against 7.2 s at hfact 1.2) and -3.3e-3 (3D, 34 s CPU
+/// against 25 s), converging at about second order (`verify --convergence`).
+const ELLIPSE_2D_HFACT: f64 = 1.7;
+const ELLIPSOID_3D_HFACT: f64 = 1.5;
+
+fn dyson(name: &str, semi_axes: &[f64], spacing: f64, hfact: f64) -> Scene {
     let dim = semi_axes.len();
     let shape = Shape::Ellipsoid { center: vec![0.0; dim], semi_axes: semi_axes.to_vec() };
     let mut r = region(shape, Layout::Lattice { spacing }, 1.0);
     r.profile = Some(RadialProfile::Polytrope { index: 1.0 / (GAMMA - 1.0) });
-    scene(name, dim, 1.0, vec![r], Some(ExactSpec::Dyson { rho_c0: 1.0, semi_axes: semi_axes.to_vec() }))
+    let mut s = scene(name, dim, 1.0, vec![r], Some(ExactSpec::Dyson { rho_c0: 1.0, semi_axes: semi_axes.to_vec() }));
+    s.physics.hfact = Some(hfact);
+    s
 }
 
 /// Trinity (DESIGN 6), SI units: 20 kt of TNT (8.4e13 J) in air of 1.2 kg/m^3 at 101,325 Pa.
@@ -234,8 +252,8 @@ pub fn preset(name: &str) -> Option<Scene> {
         "sod-1d" => sod(1.0 / 640.0),
         "sedov-2d" => sedov(2, 1.0 / 128.0),
         "sedov-3d" => sedov(3, 1.0 / 32.0),
-        "gas-ellipse-2d" => dyson(name, &[1.0, 0.5], ELLIPSE_2D_SPACING),
-        "gas-ellipsoid-3d" => dyson(name, &[1.0, 0.75, 0.5], ELLIPSOID_3D_SPACING),
+        "gas-ellipse-2d" => dyson(name, &[1.0, 0.5], ELLIPSE_2D_SPACING, ELLIPSE_2D_HFACT),
+        "gas-ellipsoid-3d" => dyson(name, &[1.0, 0.75, 0.5], ELLIPSOID_3D_SPACING, ELLIPSOID_3D_HFACT),
         "sedov-3d-glass" => {
             let mut s = sedov(3, 1.0 / 32.0);
             s.name = name.into();

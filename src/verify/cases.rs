@@ -177,28 +177,30 @@ pub const CASES: &[Case] = &[
         bounds: bounds(0.22, 0.38, Some(5e-2), 3e-3),
         orders: orders(0.0, 0.0, 0.0, 0.0),
     },
-    // 5008 particles. Measured: L1 rho 1.15e-2, L1 v 9.50e-3, semi-axes +5.8e-3 (worst axis),
-    // dE/E +6.3e-4. Orders (628 to 5008): +0.11, +0.20, +0.25, +1.28. Issue 12 asks 3e-3 for the
-    // semi-axes: NOT met with the seed physics at this resolution (the gas balls' front errors
-    // are 10x smaller; the energy error too is 16x gas-ball-2d's).
+    // 5008 particles (hfact 1.7, exact-moment lattice), 90 steps, 7.5 s. Measured: L1 rho
+    // 3.70e-3, L1 v 2.99e-3, semi-axes +5.9e-4 (worst axis; +2.3e-4 and +5.9e-4), dE/E
+    // +7.1e-5; at t = 0 the semi-axes are exact to 2e-14. Orders (628 to 5008): +1.08, +0.74,
+    // +2.16 (front -4.1e-3, -1.3e-3, +2.4e-4, +5.9e-4: it changes sign), +2.37. Issue 12 asks
+    // 3e-3 for the semi-axes: met (with hfact 1.2: +5.8e-3, converging at order 0.25).
     Case {
         name: "gas-ellipse-2d",
         dim: 2,
         front: Front::SemiAxes,
         region: Region::Reference,
-        bounds: bounds(1.7e-2, 1.4e-2, Some(9e-3), 1e-3),
-        orders: orders(0.0, 0.0, 0.25, 1.25),
+        bounds: bounds(5.5e-3, 4.5e-3, Some(1e-3), 1.2e-4),
+        orders: orders(1.0, 0.5, 2.0, 2.0),
     },
-    // 19434 particles. Measured: L1 rho 1.40e-2, L1 v 8.71e-3, semi-axes -7.5e-3 (worst axis),
-    // dE/E +9.6e-4. Orders (864 to 19434): +0.64, +0.84, +1.28, +1.47. Issue 12 asks 5e-3 for the
-    // semi-axes: NOT met at this resolution (it converges at about first order: -2.9e-2 at 864).
+    // 19434 particles (hfact 1.5, exact-moment lattice), 38 steps, 34 s CPU. Measured: L1 rho
+    // 8.17e-3, L1 v 4.43e-3, semi-axes -3.25e-3 (worst axis), dE/E +3.3e-4. Orders (864 to
+    // 19434): +1.52, +1.69, +2.25, +2.65. Issue 12 asks 5e-3 for the semi-axes: met, and the
+    // bound is that target (with hfact 1.2: -7.5e-3).
     Case {
         name: "gas-ellipsoid-3d",
         dim: 3,
         front: Front::SemiAxes,
         region: Region::Reference,
-        bounds: bounds(2e-2, 1.3e-2, Some(1.1e-2), 1.5e-3),
-        orders: orders(0.5, 0.75, 1.25, 1.25),
+        bounds: bounds(1.2e-2, 7e-3, Some(5e-3), 7.5e-4),
+        orders: orders(1.5, 1.5, 2.0, 2.0),
     },
     // 32768 particles (32^3 glass), 103 steps, 412 s with the glass made (cached afterwards).
     // Measured: L1 rho 0.145, L1 v 0.266, shock radius -2.2%, dE/E -1.5e-3: the lattice's errors

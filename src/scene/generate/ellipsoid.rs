@@ -22,6 +22,20 @@
 //! Equal masses `M / N`, `M = rho_c prod_k a_k S_d int_0^1 (1 - r^2)^n r^(d-1) dr`: the particles
 //! then represent the profile itself, the SPH resolution follows the mass exactly as in the
 //! ball, and the exact solution applies from t = 0.
+//!
+//! Per-axis moments. The verify cases measure each semi-axis by `a_k^2 = (d + 2n + 2) <x_k^2>`,
+//! and the outer layers, where the profile is steep in the enclosed mass, weigh most in
+//! `<x_k^2>`. There a lattice cut by the ellipsoid samples the edge differently along each axis
+//! (in unit-ball coordinates its spacing is `spacing / a_k`, twice as coarse along the short
+//! axis of `gas-ellipse-2d`), so the stretched lattice has per-axis moments off by up to 1e-3
+//! (gas-ellipse-2d at its preset spacing 0.0177: semi-axes +0.55e-3 and -1.03e-3; at 0.025:
+//! -2.8e-3 and +1.9e-3), of the order of the accuracy asked of the whole run. Each axis is
+//! therefore scaled about the centre by `sqrt(exact <x_k^2> / sampled <x_k^2>)` (a change of
+//! that order in the positions, the density guess taken at the scaled position), which makes
+//! the moments exact at t = 0 to rounding. With equal semi-axes the lattice's symmetry makes the
+//! moments equal and the layout is left as the ball's. Random and glass layouts are left as they
+//! are: their moments scatter by about 1/sqrt(N) (a few per cent), and scaling them would move
+//! the outermost particles past the surface.
 
 use super::EnclosedMass;
 use crate::space::{unit_ball_volume, unit_sphere_surface};
@@ -32,8 +46,10 @@ const EDGE_DENSITY_FLOOR: f64 = 1e-3;
 
 /// Maps a uniform layout in the ellipsoid (`center`, `semi_axes`; `cell_volume` per particle)
 /// onto `rho = rho_c (1 - s)^n` by matching enclosed mass fractions in the ellipsoidal radius;
-/// all particles get the same mass M / N. Returns (position, mass, density).
+/// all particles get the same mass M / N; with `exact_moments` (the lattice layout) each axis is
+/// then scaled to the exact second moment (module docs). Returns (position, mass, density).
 pub(super) fn stretch_polytrope_ellipsoid(
+    exact_moments: bool,
     dim: usize,
     pts: &[[f64; 3]],
     center: &[f64],
@@ -48,7 +64,9 @@ pub(super) fn stretch_polytrope_ellipsoid(
     let m = total_mass / pts.len() as f64;
     // ellipsoidal radius of the ellipsoid the layout actually fills, so fractions run over (0, 1)
     let s_eff = (pts.len() as f64 * cell_volume / (unit_ball_volume(dim) * axes_product)).powf(1.0 / dim as f64);
-    pts.iter()
+    // offsets from the centre, stretched along their rays
+    let offsets: Vec<[f64; 3]> = pts
+        .iter()
         .map(|x| {
             let mut d = [0.0; 3];
             let mut s2 = 0.0;
@@ -61,14 +79,45 @@ pub(super) fn stretch_polytrope_ellipsoid(
             let frac = (s / s_eff).powi(dim as i32).min(1.0);
             let s_new = table.inverse(frac);
             let scale = if s > 0.0 { s_new / s } else { 0.0 };
-            let mut p = [0.0; 3];
-            for a in 0..dim {
-                p[a] = center[a] + d[a] * scale;
+            for c in d.iter_mut().take(dim) {
+                *c *= scale;
             }
-            let rho = rho_c * (1.0 - s_new * s_new).max(0.0).powf(n);
+            d
+        })
+        .collect();
+    let scale = if exact_moments { axis_scales(dim, &offsets, semi_axes, n) } else { [1.0; 3] };
+    offsets
+        .iter()
+        .map(|d| {
+            let mut p = [0.0; 3];
+            let mut s2 = 0.0;
+            for a in 0..dim {
+                let x = d[a] * scale[a];
+                p[a] = center[a] + x;
+                s2 += (x / semi_axes[a]).powi(2);
+            }
+            let rho = rho_c * (1.0 - s2).max(0.0).powf(n);
             (p, m, rho.max(EDGE_DENSITY_FLOOR * rho_c))
         })
         .collect()
+}
+
+/// Per-axis factors that give the equal-mass `offsets` (about the centre) the exact second
+/// moments `a_k^2 / (d + 2n + 2)`; all 1 when the semi-axes are equal (see the module docs).
+fn axis_scales(dim: usize, offsets: &[[f64; 3]], semi_axes: &[f64], n: f64) -> [f64; 3] {
+    let mut scale = [1.0; 3];
+    if offsets.is_empty() || semi_axes[..dim].iter().all(|a| *a == semi_axes[0]) {
+        return scale;
+    }
+    let denom = dim as f64 + 2.0 * n + 2.0;
+    for (a, f) in scale.iter_mut().enumerate().take(dim) {
+        let sampled = offsets.iter().map(|d| d[a] * d[a]).sum::<f64>() / offsets.len() as f64;
+        let exact = semi_axes[a] * semi_axes[a] / denom;
+        if sampled > 0.0 {
+            *f = (exact / sampled).sqrt();
+        }
+    }
+    scale
 }
 
 #[cfg(test)]
@@ -129,10 +178,11 @@ mod tests {
         let axes = [1.0, 0.5];
         let init = ellipsoid(&axes, Layout::Lattice { spacing: 0.025 })?;
         let (moment_err, mass_err, outer) = check(&axes, &init)?;
-        // Measured: 2516 particles; <x^2> -0.56%, <y^2> +0.36%; mass 3.5e-11 (the tabulated
-        // enclosed-mass integral); outermost particle at ellipsoidal radius 0.962.
+        // Measured: 2516 particles; the stretched lattice had <x^2> -0.56%, <y^2> +0.36%, the
+        // axis scaling (x by 1.0028, y by 0.9981) makes them exact to rounding; mass 3.5e-11
+        // (the tabulated enclosed-mass integral); outermost particle at ellipsoidal radius 0.962.
         assert!(init.len() > 2400 && init.len() < 2600, "{} particles", init.len());
-        assert!(moment_err < 0.01, "moments off by {moment_err:e}");
+        assert!(moment_err < 1e-12, "moments off by {moment_err:e}");
         assert!(mass_err < 1e-9, "mass off by {mass_err:e}");
         assert!(outer < 1.0, "a particle at ellipsoidal radius {outer}");
         Ok(())
@@ -143,10 +193,11 @@ mod tests {
         let axes = [1.0, 0.75, 0.5];
         let init = ellipsoid(&axes, Layout::Lattice { spacing: 0.06 })?;
         let (moment_err, mass_err, outer) = check(&axes, &init)?;
-        // Measured: 7307 particles; <x^2> +0.88%, <y^2> -1.06%, <z^2> +0.01%; mass 7.1e-11;
-        // outermost particle at ellipsoidal radius 0.954.
+        // Measured: 7307 particles; the stretched lattice had <x^2> +0.88%, <y^2> -1.06%,
+        // <z^2> +0.01%, exact to rounding after the axis scaling (0.9962, 1.0045, 1.0005); mass
+        // 7.1e-11; outermost particle at ellipsoidal radius 0.948.
         assert!(init.len() > 7000 && init.len() < 7600, "{} particles", init.len());
-        assert!(moment_err < 0.02, "moments off by {moment_err:e}");
+        assert!(moment_err < 1e-12, "moments off by {moment_err:e}");
         assert!(mass_err < 1e-9, "mass off by {mass_err:e}");
         assert!(outer < 1.0, "a particle at ellipsoidal radius {outer}");
         Ok(())
@@ -157,8 +208,9 @@ mod tests {
         let axes = [1.0, 0.5];
         let init = ellipsoid(&axes, Layout::Random { count: 4000 })?;
         let (moment_err, mass_err, outer) = check(&axes, &init)?;
-        // Measured (seed 1): <x^2> +0.38%, <y^2> -3.0%, sampling errors of order 1/sqrt(N);
-        // outermost particle at ellipsoidal radius 0.995.
+        // Measured (seed 1): <x^2> +0.38%, <y^2> -3.0%, sampling errors of order 1/sqrt(N),
+        // left as they are (no axis scaling off a lattice); outermost particle at ellipsoidal
+        // radius 0.995.
         assert_eq!(init.len(), 4000);
         assert!(moment_err < 0.05, "moments off by {moment_err:e}");
         assert!(mass_err < 1e-9, "mass off by {mass_err:e}");
