@@ -21,8 +21,9 @@ fn test_particles(case: &str) -> u64 {
 }
 
 /// The case that cannot pass at a test's particle count: at 10^3 particles Trinity's early shock
-/// lies inside the deposited energy and its yield cannot be fitted (measured: front error +2.2,
-/// bound 0.6); `blastwave verify` judges it at the preset's 32^3.
+/// lies inside the deposited energy and its yield cannot be fitted (measured with one global dt:
+/// front error +2.2, against a bound of 0.12 now); `blastwave verify` judges it at the preset's
+/// 48^3.
 const UNRESOLVED_AT_TEST_SIZE: &str = "trinity-3d";
 
 #[test]

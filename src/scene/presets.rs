@@ -199,8 +199,13 @@ pub const TRINITY_GAMMA: f64 = 1.4;
 pub const TRINITY_T_END: f64 = 0.062;
 /// Half-side of the cube (m): 1.3 times the Sedov radius at t_end, R(62 ms) = 185 m (xi0 = 1.0328).
 pub const TRINITY_HALF_SIDE: f64 = 240.0;
-/// Particles along a side of the cube: 32^3 runs in minutes in release (global timesteps).
-pub const TRINITY_PER_SIDE: f64 = 32.0;
+/// Particles along a side of the cube (spacing 10 m), with individual timesteps. Measured
+/// (release, 2 threads on a loaded machine): 48^3 143 s CPU (325 s wall), fitted yield 22.4 kt
+/// (+11.9%), radius at 1 ms +8.2%; 32^3 26.5 s CPU, 23.6 kt (+17.9%), +44% (with one global dt
+/// 32^3 took 112 s for 23.2 kt). The 1 ms Sedov radius, 38 m, is 3.8 spacings at 48^3: the
+/// 1% asked there needs about 25 spacings (sedov-3d: -2.0% at 14.7, -1.0% at 25.7), i.e. a
+/// 1.5 m spacing near the centre.
+pub const TRINITY_PER_SIDE: f64 = 48.0;
 
 fn trinity() -> Scene {
     let h = TRINITY_HALF_SIDE;
@@ -212,8 +217,11 @@ fn trinity() -> Scene {
     r.pressure = Some(TRINITY_AIR_PRESSURE);
     let exact = ExactSpec::Sedov { energy: TRINITY_ENERGY_J, rho0: TRINITY_AIR_DENSITY };
     let mut s = scene("trinity-3d", 3, TRINITY_T_END, vec![r], Some(exact));
-    // the modern scheme of sedov-3d (with its conductivity)
+    // the modern scheme of sedov-3d (with its conductivity) and, like it, individual steps: the
+    // gas the shock has not reached takes one step (32^3: 26.5 s CPU against 112 s with one
+    // global dt, the same yield within 2%: 23.6 kt against 23.2 kt)
     s.physics = modern_physics(TRINITY_GAMMA, 0.5);
+    s.physics.stepping = Stepping::Individual { dt_max: None };
     s.blast = Some(Blast { energy: TRINITY_ENERGY_J, center: vec![0.0; 3], measured: Some(MeasuredRadii::Taylor1950) });
     s.units = Some(Units::default());
     s

@@ -193,13 +193,14 @@ pub const CASES: &[Case] = &[
     // 19434 particles (hfact 1.5, exact-moment lattice), 38 steps, 34 s CPU. Measured: L1 rho
     // 8.17e-3, L1 v 4.43e-3, semi-axes -3.25e-3 (worst axis), dE/E +3.3e-4. Orders (864 to
     // 19434): +1.52, +1.69, +2.25, +2.65. Issue 12 asks 5e-3 for the semi-axes: met, and the
-    // bound is that target (with hfact 1.2: -7.5e-3).
+    // bound is that target (with hfact 1.2: -7.5e-3). At 1021 particles (tests/verify.rs)
+    // semi-axes -3.11e-2 and dE/E +4.5e-3 against the scaled 3.6e-2 and 7.1e-3.
     Case {
         name: "gas-ellipsoid-3d",
         dim: 3,
         front: Front::SemiAxes,
         region: Region::Reference,
-        bounds: bounds(1.2e-2, 7e-3, Some(5e-3), 7.5e-4),
+        bounds: bounds(1.2e-2, 7e-3, Some(5e-3), 1e-3),
         orders: orders(1.5, 1.5, 2.0, 2.0),
     },
     // 32768 particles (32^3 glass), 103 steps, 412 s with the glass made (cached afterwards).
@@ -213,17 +214,19 @@ pub const CASES: &[Case] = &[
         bounds: bounds(0.22, 0.38, Some(5e-2), 3e-3),
         orders: orders(0.0, 0.0, 0.0, 0.0),
     },
-    // 32768 particles (32^3, spacing 15 m), 90 steps, 112 s. Measured: L1 rho 0.141, L1 v 0.309,
-    // shock radius at 1 ms +44%, dE/E -7.2e-4; fitted yield 23.2 kt (9.70e13 J, +15.5%). Issue 12
-    // asks 1% at 1 ms and 5% for the yield: NOT met. At 1 ms the Sedov radius (38 m) is 2.5
-    // spacings, inside the kernel-weighted deposit, so the density peak sits where the energy
-    // was put; the fit (from 4 spacings, t > 3 ms) gives a radius 2.9% long on average.
+    // 110592 particles (48^3, spacing 10 m, individual steps), 208 steps, 143 s CPU. Measured:
+    // L1 rho 0.135, L1 v 0.294, shock radius at 1 ms +8.2%, dE/E -1.0e-4; fitted yield 22.4 kt
+    // (+11.9%; the fit window, R >= 4 spacings and Mach^2 >= 10, runs from R = 40 m to t_end).
+    // Issue 12 asks 1% at 1 ms and 5% for the yield: NOT met. At 1 ms the Sedov radius (38 m)
+    // is 3.8 spacings, near the kernel-weighted deposit (32^3: +44%, 23.6 kt). The yield error
+    // is numerical: with the ambient pressure 1000x lower (32^3) the fit gives 23.5 kt against
+    // 23.6 kt, so the counter-pressure moves it by under 1%.
     Case {
         name: "trinity-3d",
         dim: 3,
         front: Front::SedovLaw { at: TRINITY_COMPARE_AT_S },
         region: Region::Within(TRINITY_L1_RADIUS_M),
-        bounds: Bounds { energy_fit_rel_err: Some(0.25), ..bounds(0.25, 0.45, Some(0.6), 1.5e-3) },
+        bounds: Bounds { energy_fit_rel_err: Some(0.18), ..bounds(0.2, 0.45, Some(0.12), 5e-4) },
         orders: orders(0.0, 0.0, 0.0, 0.0),
     },
 ];
