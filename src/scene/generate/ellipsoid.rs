@@ -64,8 +64,8 @@ pub(super) fn stretch_polytrope_ellipsoid(
     let m = total_mass / pts.len() as f64;
     // ellipsoidal radius of the ellipsoid the layout actually fills, so fractions run over (0, 1)
     let s_eff = (pts.len() as f64 * cell_volume / (unit_ball_volume(dim) * axes_product)).powf(1.0 / dim as f64);
-    // offsets from the centre, stretched along their rays
-    let offsets: Vec<[f64; 3]> = pts
+    // offsets from the centre, stretched along their rays, with their new ellipsoidal radius
+    let stretched: Vec<([f64; 3], f64)> = pts
         .iter()
         .map(|x| {
             let mut d = [0.0; 3];
@@ -82,13 +82,15 @@ pub(super) fn stretch_polytrope_ellipsoid(
             for c in d.iter_mut().take(dim) {
                 *c *= scale;
             }
-            d
+            (d, s_new)
         })
         .collect();
+    let offsets: Vec<[f64; 3]> = stretched.iter().map(|(d, _)| *d).collect();
     let scale = if exact_moments { axis_scales(dim, &offsets, semi_axes, n) } else { [1.0; 3] };
-    offsets
+    let unscaled = scale == [1.0; 3];
+    stretched
         .iter()
-        .map(|d| {
+        .map(|(d, s_new)| {
             let mut p = [0.0; 3];
             let mut s2 = 0.0;
             for a in 0..dim {
@@ -96,6 +98,8 @@ pub(super) fn stretch_polytrope_ellipsoid(
                 p[a] = center[a] + x;
                 s2 += (x / semi_axes[a]).powi(2);
             }
+            // unscaled (equal semi-axes), the density is the ball's to the bit
+            let s2 = if unscaled { s_new * s_new } else { s2 };
             let rho = rho_c * (1.0 - s2).max(0.0).powf(n);
             (p, m, rho.max(EDGE_DENSITY_FLOOR * rho_c))
         })
