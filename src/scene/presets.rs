@@ -161,12 +161,30 @@ fn gas_ball(dim: usize, spacing: f64) -> Scene {
 const ELLIPSE_2D_SPACING: f64 = 0.0177;
 const ELLIPSOID_3D_SPACING: f64 = 0.0433;
 
-fn dyson(name: &str, semi_axes: &[f64], spacing: f64) -> Scene {
+/// hfact of the Dyson presets (the seed physics otherwise). The lattice stretches unequally: by
+/// t = 1 its spacings along the axes are (1.95, 4.17) times the initial one in 2D and (1.87,
+/// 2.46, 3.96) in 3D, 1.46 and 1.51 times their geometric mean along the most stretched axis,
+/// so at the seed's hfact 1.2 h is only 0.82 and 0.79 of the spacing there and the kernel sums
+/// (density, pressure force) sample the particles unequally along the axes: the semi-axes come
+/// out +5.8e-3 (2D) and -7.5e-3 (3D) off and do not converge with resolution at a fixed
+/// hfact (2D: +7.1e-3, +5.6e-3, +5.8e-3, +4.6e-3 at 1252, 2504, 5008, 10016 particles). These
+/// values keep h at about one spacing or more along the worst axis to t = 1 (1.16 and 0.99).
+/// Measured at the preset resolutions (semi-axes, worst axis): 2D hfact 1.4 +1.5e-3, 1.5
+/// +2.7e-3, 1.6 +2.2e-3, 1.7 +9.0e-4, 1.8 +9.1e-4, 2.0 +1.2e-3; 3D hfact 1.3 -6.6e-3, 1.4
+/// -4.6e-3, 1.5 -2.8e-3 (before the exact-moment lattice of `generate/ellipsoid.rs`). With it
+/// and these values: +5.9e-4 (2D, 7.5 s against 7.2 s at hfact 1.2) and -3.3e-3 (3D, 34 s CPU
+/// against 25 s), converging at about second order (`verify --convergence`).
+const ELLIPSE_2D_HFACT: f64 = 1.7;
+const ELLIPSOID_3D_HFACT: f64 = 1.5;
+
+fn dyson(name: &str, semi_axes: &[f64], spacing: f64, hfact: f64) -> Scene {
     let dim = semi_axes.len();
     let shape = Shape::Ellipsoid { center: vec![0.0; dim], semi_axes: semi_axes.to_vec() };
     let mut r = region(shape, Layout::Lattice { spacing }, 1.0);
     r.profile = Some(RadialProfile::Polytrope { index: 1.0 / (GAMMA - 1.0) });
-    scene(name, dim, 1.0, vec![r], Some(ExactSpec::Dyson { rho_c0: 1.0, semi_axes: semi_axes.to_vec() }))
+    let mut s = scene(name, dim, 1.0, vec![r], Some(ExactSpec::Dyson { rho_c0: 1.0, semi_axes: semi_axes.to_vec() }));
+    s.physics.hfact = Some(hfact);
+    s
 }
 
 /// Trinity (DESIGN 6), SI units: 20 kt of TNT (8.4e13 J) in air of 1.2 kg/m^3 at 101,325 Pa.
@@ -181,8 +199,13 @@ pub const TRINITY_GAMMA: f64 = 1.4;
 pub const TRINITY_T_END: f64 = 0.062;
 /// Half-side of the cube (m): 1.3 times the Sedov radius at t_end, R(62 ms) = 185 m (xi0 = 1.0328).
 pub const TRINITY_HALF_SIDE: f64 = 240.0;
-/// Particles along a side of the cube: 32^3 runs in minutes in release (global timesteps).
-pub const TRINITY_PER_SIDE: f64 = 32.0;
+/// Particles along a side of the cube (spacing 10 m), with individual timesteps. Measured
+/// (release, 2 threads on a loaded machine): 48^3 143 s CPU (325 s wall), fitted yield 22.4 kt
+/// (+11.9%), radius at 1 ms +8.2%; 32^3 26.5 s CPU, 23.6 kt (+17.9%), +44% (with one global dt
+/// 32^3 took 112 s for 23.2 kt). The 1 ms Sedov radius, 38 m, is 3.8 spacings at 48^3: the
+/// 1% asked there needs about 25 spacings (sedov-3d: -2.0% at 14.7, -1.0% at 25.7), i.e. a
+/// 1.5 m spacing near the centre.
+pub const TRINITY_PER_SIDE: f64 = 48.0;
 
 fn trinity() -> Scene {
     let h = TRINITY_HALF_SIDE;
@@ -194,8 +217,11 @@ fn trinity() -> Scene {
     r.pressure = Some(TRINITY_AIR_PRESSURE);
     let exact = ExactSpec::Sedov { energy: TRINITY_ENERGY_J, rho0: TRINITY_AIR_DENSITY };
     let mut s = scene("trinity-3d", 3, TRINITY_T_END, vec![r], Some(exact));
-    // the modern scheme of sedov-3d (with its conductivity)
+    // the modern scheme of sedov-3d (with its conductivity) and, like it, individual steps: the
+    // gas the shock has not reached takes one step (32^3: 26.5 s CPU against 112 s with one
+    // global dt, the same yield within 2%: 23.6 kt against 23.2 kt)
     s.physics = modern_physics(TRINITY_GAMMA, 0.5);
+    s.physics.stepping = Stepping::Individual { dt_max: None };
     s.blast = Some(Blast { energy: TRINITY_ENERGY_J, center: vec![0.0; 3], measured: Some(MeasuredRadii::Taylor1950) });
     s.units = Some(Units::default());
     s
@@ -234,8 +260,8 @@ pub fn preset(name: &str) -> Option<Scene> {
         "sod-1d" => sod(1.0 / 640.0),
         "sedov-2d" => sedov(2, 1.0 / 128.0),
         "sedov-3d" => sedov(3, 1.0 / 32.0),
-        "gas-ellipse-2d" => dyson(name, &[1.0, 0.5], ELLIPSE_2D_SPACING),
-        "gas-ellipsoid-3d" => dyson(name, &[1.0, 0.75, 0.5], ELLIPSOID_3D_SPACING),
+        "gas-ellipse-2d" => dyson(name, &[1.0, 0.5], ELLIPSE_2D_SPACING, ELLIPSE_2D_HFACT),
+        "gas-ellipsoid-3d" => dyson(name, &[1.0, 0.75, 0.5], ELLIPSOID_3D_SPACING, ELLIPSOID_3D_HFACT),
         "sedov-3d-glass" => {
             let mut s = sedov(3, 1.0 / 32.0);
             s.name = name.into();
