@@ -127,9 +127,17 @@ enum Command {
         /// Print the rows as JSON lines.
         #[arg(long)]
         json: bool,
-        /// Directory for work-precision.csv, the plots and neighbour-search.csv.
+        /// Directory for work-precision.csv, the plots and neighbour-search.csv (with --scaling:
+        /// scaling.csv and scaling.svg).
         #[arg(long, default_value = "bench-out")]
         out: PathBuf,
+        /// Instead: CPU per step and peak RSS of cloud-3d from 1e3 to 1e6 particles (--quick: to
+        /// 1e5), each run a child process of this binary.
+        #[arg(long)]
+        scaling: bool,
+        /// Worker threads of the --scaling runs (default: all cores).
+        #[arg(long, requires = "scaling")]
+        threads: Option<usize>,
         #[command(flatten)]
         sets: SetFlags,
     },
@@ -274,7 +282,8 @@ fn run_command() -> i32 {
                 Err(e) => Err(e.into()),
             }
         }
-        Some(Command::Bench { quick, json, out, sets }) => sets
+        Some(Command::Bench { quick, json, out, scaling: true, threads, sets }) => bench_scaling(quick, json, &out, threads, &sets),
+        Some(Command::Bench { quick, json, out, sets, .. }) => sets
             .overrides()
             .and_then(|overrides| {
                 blastwave::bench::command(quick, json, &out, &overrides, &mut std::io::stdout(), &mut std::io::stderr())
@@ -291,6 +300,28 @@ fn run_command() -> i32 {
             code
         }
     }
+}
+
+/// `bench --scaling`: the `--set` overrides are checked here and passed on to every child run.
+fn bench_scaling(quick: bool, json: bool, out: &Path, threads: Option<usize>, sets: &SetFlags) -> anyhow::Result<()> {
+    sets.overrides()?;
+    let threads = match threads {
+        Some(0) => return Err(Error::input("--threads: must be at least 1").into()),
+        Some(t) => t,
+        None => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+    };
+    let exe = std::env::current_exe().context("bench --scaling: cannot find this binary to run it again")?;
+    blastwave::bench::scaling::command(
+        &exe,
+        quick,
+        json,
+        out,
+        threads,
+        &sets.set,
+        &mut std::io::stdout(),
+        &mut std::io::stderr(),
+    )?;
+    Ok(())
 }
 
 /// The error and its causes on one line, each said once: a cause already contained in what was

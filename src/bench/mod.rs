@@ -20,7 +20,8 @@
 //!
 //! Files: [`variants`] (the variants of the method), [`runner`] (the runs and their rows, the CSV),
 //! [`plot`] (the work–precision plot), [`search_table`] (the original study's neighbour-search
-//! table).
+//! table), [`scaling`] (`bench --scaling`: CPU per step and peak RSS against N, in child
+//! processes).
 //!
 //! The original study's neighbour-search table (time per step at N = 1000, 2000, 5000 in 2D,
 //! brute force against the cell list) is rerun on `square-2d` ([`neighbour_table`]).
@@ -35,6 +36,7 @@ use crate::verify::{self, CASES, Case};
 
 pub mod plot;
 pub mod runner;
+pub mod scaling;
 pub mod search_table;
 pub mod variants;
 
