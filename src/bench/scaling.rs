@@ -45,13 +45,10 @@ pub fn counts(quick: bool) -> Vec<u64> {
     all.into_iter().filter(|&n| !quick || n <= 100_000).collect()
 }
 
-/// Steps (K1, K2) of the two runs at about `n` particles: K1 = 2, and K2 - K1 = 1e6 / N clamped
-/// to 10..=100, so that the difference is at least 1e6 particle-steps (or 10 steps): about a CPU
-/// second, a hundred ticks of the 10 ms clock.
-pub fn steps_for(n: u64) -> (u64, u64) {
-    let extra = (1_000_000 / n.max(1)).clamp(10, 100);
-    (2, 2 + extra)
-}
+/// Steps (K1, K2) of the two runs of the sweep, the same at every N (the cloud expands, so the
+/// cost of a step changes along a run: one window of steps keeps the points comparable). At
+/// N = 1e3 the ten steps between them take about 0.2 CPU s, twenty ticks of the 10 ms clock.
+pub const SWEEP_STEPS: (u64, u64) = (2, 12);
 
 /// The issue-10 measurement: about this many particles ...
 pub const ISSUE_PARTICLES: u64 = 50_000;
@@ -201,6 +198,16 @@ impl ScalingRow {
             self.error.as_deref().unwrap_or("").replace('"', "'")
         )
     }
+}
+
+/// The 1-, 5- and 15-minute load averages (/proc/loadavg), for the record: CPU time per step
+/// grows when other processes share the cores; "unknown" where /proc is not available.
+pub fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| "unknown".into())
 }
 
 /// `cutime` + `cstime` of a /proc `stat` text (fields 16 and 17), in seconds: the CPU time of
@@ -522,15 +529,16 @@ pub fn command(
     children_cpu_seconds()?;
     super::plot::register_font()?;
     let machine = super::machine_description();
+    let load = load_average();
     writeln!(
         log,
-        "bench --scaling ({}) of {SCENE} on {machine}; each run a child process with --threads {threads}",
+        "bench --scaling ({}) of {SCENE} on {machine}; each run a child process with --threads {threads}; load average {load}",
         if quick { "quick" } else { "full" }
     )
     .map_err(io)?;
     let started = Instant::now();
     let mut rows = Vec::new();
-    let mut todo: Vec<(&str, u64, (u64, u64))> = counts(quick).into_iter().map(|n| ("sweep", n, steps_for(n))).collect();
+    let mut todo: Vec<(&str, u64, (u64, u64))> = counts(quick).into_iter().map(|n| ("sweep", n, SWEEP_STEPS)).collect();
     todo.push(("issue10", ISSUE_PARTICLES, ISSUE_STEPS));
     for (series, n, steps) in todo {
         let row = measure_point(exe, series, n, steps, threads, sets);
@@ -564,7 +572,12 @@ pub fn command(
             writeln!(out, "{line}").map_err(io)?;
         }
     } else {
-        writeln!(out, "{SCENE} on {machine}, children with --threads {threads}").map_err(io)?;
+        writeln!(
+            out,
+            "{SCENE} on {machine}, children with --threads {threads}; load average {load} at the start, {} at the end",
+            load_average()
+        )
+        .map_err(io)?;
         writeln!(out, "{}", table_text(&rows)).map_err(io)?;
         if let Some(r) = rows.iter().find(|r| r.series == "issue10" && r.ok()) {
             writeln!(
@@ -627,8 +640,6 @@ mod tests {
         assert_eq!(r.csv().split(',').count(), CSV_COLUMNS.len());
         let same = ScalingRow::from_runs("sweep", 1000, &long, &long, 2);
         assert!(!same.ok());
-        assert_eq!(steps_for(1_000), (2, 102));
-        assert_eq!(steps_for(1_000_000), (2, 12));
         assert_eq!(counts(true).last(), Some(&100_000));
         assert_eq!(counts(false).last(), Some(&1_000_000));
     }
