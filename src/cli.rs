@@ -282,7 +282,9 @@ fn run_command() -> i32 {
                 Err(e) => Err(e.into()),
             }
         }
-        Some(Command::Bench { quick, json, out, scaling: true, threads, sets }) => bench_scaling(quick, json, &out, threads, &sets),
+        Some(Command::Bench { quick, json, out, scaling: true, threads, sets }) => {
+            bench_scaling(quick, json, &out, threads, &sets)
+        }
         Some(Command::Bench { quick, json, out, sets, .. }) => sets
             .overrides()
             .and_then(|overrides| {

@@ -222,8 +222,10 @@ pub fn children_cpu_seconds_of(stat: &str) -> Option<f64> {
 }
 
 fn children_cpu_seconds() -> Result<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat")
-        .map_err(|e| Error::Io { context: "reading /proc/self/stat (bench --scaling needs Linux)".into(), source: e })?;
+    let stat = std::fs::read_to_string("/proc/self/stat").map_err(|e| Error::Io {
+        context: "reading /proc/self/stat (bench --scaling needs Linux)".into(),
+        source: e,
+    })?;
     children_cpu_seconds_of(&stat).ok_or_else(|| Error::input("/proc/self/stat: no cutime/cstime fields"))
 }
 
@@ -433,7 +435,8 @@ fn panel<DB: DrawingBackend>(
         .draw()
         .map_err(plot_error)?;
     let grey = RGBColor(120, 120, 120);
-    let ref_line: Vec<(f64, f64)> = (0..=40).map(|k| x0 * (x1 / x0).powf(k as f64 / 40.0)).map(|x| (x, reference(x))).collect();
+    let ref_line: Vec<(f64, f64)> =
+        (0..=40).map(|k| x0 * (x1 / x0).powf(k as f64 / 40.0)).map(|x| (x, reference(x))).collect();
     chart
         .draw_series(DashedLineSeries::new(ref_line, 8, 6, grey.stroke_width(2)))
         .map_err(plot_error)?
@@ -490,7 +493,15 @@ fn draw<DB: DrawingBackend>(
         "N log N through the largest N",
         RGBColor(0, 114, 178),
     )?;
-    panel(&right, "peak resident memory (VmHWM)", "peak RSS, MB", &rss, &linear, "N through the largest N", RGBColor(213, 94, 0))?;
+    panel(
+        &right,
+        "peak resident memory (VmHWM)",
+        "peak RSS, MB",
+        &rss,
+        &linear,
+        "N through the largest N",
+        RGBColor(213, 94, 0),
+    )?;
     root.present().map_err(plot_error)?;
     Ok(())
 }
