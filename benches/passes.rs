@@ -20,8 +20,8 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
 use std::ops::Range;
 
+use criterion::BenchmarkGroup;
 use criterion::measurement::WallTime;
-use criterion::{BenchmarkGroup, black_box};
 use rayon::prelude::*;
 
 use blastwave::kernel::{CubicSpline, Kernel, KernelKind, WendlandC2, WendlandC4};
@@ -34,7 +34,7 @@ use blastwave::physics::{Integrator, schemes};
 use blastwave::scene::presets::preset;
 use blastwave::smoothing;
 use blastwave::solver::{GROUP_SIZE, RunOptions, Sim, Simulation};
-use blastwave::space::{DVec2, DVec3, Vector};
+use blastwave::space::{DVec2, DVec3};
 
 /// A settled uniform cloud of about `n` particles (M4, hfact 1.2: ~58 neighbours in 3D, ~18 in 2D).
 fn cloud<V: Point>(n: u64) -> Simulation<V> {
@@ -227,7 +227,7 @@ impl<V: Point> SchemeVisitor<V> for PassBenches<'_, '_, V> {
                     }
                     scheme.end_force(p, x, &s);
                 });
-                black_box(&out);
+                std::hint::black_box(&out);
             })
         });
     }
