@@ -9,7 +9,7 @@
 //!   process's `cutime` + `cstime` (fields 16 and 17 of /proc/self/stat) when the child is reaped;
 //!   resolution 10 ms (USER_HZ). Nothing else is reaped meanwhile: the runs are sequential.
 //! - peak RSS: the child's `VmHWM` (the high-water mark of its resident set) from
-//!   /proc/<pid>/status, read every [`POLL`] while it runs; the last reading before it exits is
+//!   `/proc/<pid>/status`, read every [`POLL`] while it runs; the last reading before it exits is
 //!   kept (a zombie has no memory map and no VmHWM line). The mark only grows, so a reading
 //!   misses at most what the child allocated in its last [`POLL`], which is after its last step.
 //!
