@@ -367,7 +367,7 @@ mod tests {
         let mut rng = Pcg64::seed_from_u64(5);
         let mut tmp = Vec::new();
         for (len, spread) in
-            [(0usize, 10u32), (1, 10), (47, 100), (49, 100), (500, 300), (700, 1 << 20), (900, u32::MAX)]
+            [(0usize, 10u32), (1, 10), (47, 100), (49, 100), (500, 3000), (700, 1 << 20), (900, u32::MAX)]
         {
             // distinct values, shuffled, offset from zero
             let mut v: Vec<u32> = Vec::new();
