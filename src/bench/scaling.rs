@@ -629,7 +629,7 @@ mod tests {
     #[test]
     fn proc_fields_are_read_past_the_command_name() {
         // fields 14..17: utime stime cutime cstime; a name with spaces and a parenthesis
-        let stat = "123 (a) b c) S 1 2 3 4 5 6 7 8 9 10 11 250 75 0 0 20 0 1 0";
+        let stat = "123 (a) b c) S 1 2 3 4 5 6 7 8 9 10 11 12 250 75 0 0 20 0 1 0";
         assert_eq!(children_cpu_seconds_of("123 (x) S 1 2 3 4 5 6 7 8 9 10 11 12 0 0"), Some(0.0));
         assert_eq!(children_cpu_seconds_of(stat), Some(3.25));
         assert_eq!(children_cpu_seconds_of("garbage"), None);
