@@ -155,11 +155,7 @@ pub fn command(
     std::fs::write(&search_path, search_csv)
         .map_err(|e| Error::Io { context: format!("writing {}", search_path.display()), source: e })?;
     if json {
-        for r in &rows {
-            let line = serde_json::to_string(r)
-                .map_err(|e| Error::Io { context: "JSON".into(), source: std::io::Error::other(e.to_string()) })?;
-            writeln!(out, "{line}").map_err(io)?;
-        }
+        write_json_lines(out, &rows)?;
     } else {
         writeln!(out, "{}", summary_text(&rows)).map_err(io)?;
         writeln!(out, "{}", neighbour_table_text(&table)).map_err(io)?;
@@ -174,5 +170,15 @@ pub fn command(
         started.elapsed().as_secs_f64()
     )
     .map_err(io)?;
+    Ok(())
+}
+
+/// Writes each row as one JSON line (`--json`).
+pub(crate) fn write_json_lines<T: serde::Serialize>(out: &mut dyn std::io::Write, rows: &[T]) -> Result<()> {
+    for r in rows {
+        let line = serde_json::to_string(r)
+            .map_err(|e| Error::Io { context: "JSON".into(), source: std::io::Error::other(e.to_string()) })?;
+        writeln!(out, "{line}").map_err(|e| Error::Io { context: "writing the benchmark output".into(), source: e })?;
+    }
     Ok(())
 }

@@ -182,10 +182,15 @@ pub fn run_all(cases: &[&Case], quick: bool, overrides: &[Override], mut progres
 
 /// Writes `work-precision.csv`.
 pub fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
-    let mut text = CSV_COLUMNS.join(",");
+    write_table(path, CSV_COLUMNS, rows.iter().map(Row::csv))
+}
+
+/// Writes a CSV file: the header `columns`, then one line a row.
+pub(crate) fn write_table(path: &Path, columns: &[&str], lines: impl Iterator<Item = String>) -> Result<()> {
+    let mut text = columns.join(",");
     text.push('\n');
-    for r in rows {
-        text.push_str(&r.csv());
+    for line in lines {
+        text.push_str(&line);
         text.push('\n');
     }
     std::fs::write(path, text).map_err(|e| Error::Io { context: format!("writing {}", path.display()), source: e })

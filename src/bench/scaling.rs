@@ -343,13 +343,7 @@ pub fn measure_point(
 
 /// Writes `scaling.csv`.
 pub fn write_csv(path: &Path, rows: &[ScalingRow]) -> Result<()> {
-    let mut text = CSV_COLUMNS.join(",");
-    text.push('\n');
-    for r in rows {
-        text.push_str(&r.csv());
-        text.push('\n');
-    }
-    std::fs::write(path, text).map_err(|e| Error::Io { context: format!("writing {}", path.display()), source: e })
+    super::runner::write_table(path, CSV_COLUMNS, rows.iter().map(ScalingRow::csv))
 }
 
 /// Local slope d log y / d log x between consecutive measured sweep points.
@@ -577,11 +571,7 @@ pub fn command(
     let title = format!("blastwave {SCENE}: CPU per step and peak RSS against N ({machine}, --threads {threads})");
     let svg = write_plot(dir, &rows, &title)?;
     if json {
-        for r in &rows {
-            let line = serde_json::to_string(r)
-                .map_err(|e| Error::Io { context: "JSON".into(), source: std::io::Error::other(e.to_string()) })?;
-            writeln!(out, "{line}").map_err(io)?;
-        }
+        super::write_json_lines(out, &rows)?;
     } else {
         writeln!(
             out,

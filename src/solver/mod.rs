@@ -48,7 +48,8 @@ impl Default for RunOptions {
 
 /// Largest number of particles in a group that searches its neighbours together (an octree leaf
 /// of the Morton-sorted particles). Results do not depend on it (every test is exact); measured
-/// on sedov-3d at 32^3 with individual steps: 16 -> 9.4 CPU s, 32 -> 9.6, 64 -> 10.2.
+/// on sedov-3d at 32^3 with individual steps (2 threads, same session, median CPU / wall s):
+/// 16 -> 9.5 / 5.5, 32 -> 9.6 / 5.7, 64 -> 10.2 / 5.9.
 pub const GROUP_SIZE: usize = 16;
 
 /// dt below this fraction of t_end stops the run (the timestep has collapsed).
