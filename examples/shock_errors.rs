@@ -7,12 +7,14 @@
 //! A scheme name may end in `+global` or `+individual` (the stepping; default the preset's) and
 //! `+ac0` (no conductivity); `SEDOV_N` sets the Sedov particle count (default the preset's 32^3), `DT_MAX` the
 //! individual stepping's dt_max, `SHOW_BINS=K` prints the time bins every K steps,
-//! `CFL` and `AC` set the Courant factor and the conductivity.
+//! `CFL` and `AC` set the Courant factor and the conductivity, `WIDTH` the blast deposit's width
+//! (in central smoothing lengths), `SET="key=value;..."` any scene override as `--set` takes it.
 //!
 //! cargo run --release --example shock_errors [-- sod|sedov] [SCHEME ...]
 
 use blastwave::frame::Frame;
 use blastwave::physics::{SchemeSpec, Stepping};
+use blastwave::scene::overrides::{self, Override};
 use blastwave::scene::{Scene, presets::preset};
 use blastwave::solver::{RunOptions, build};
 
@@ -56,6 +58,15 @@ fn with_scheme(mut scene: Scene, scheme: &str) -> Scene {
     }
     if let Some(c) = std::env::var("CFL").ok().and_then(|v| v.parse().ok()) {
         scene.physics.cfl = c;
+    }
+    if let (Some(w), Some(b)) = (std::env::var("WIDTH").ok().and_then(|v| v.parse().ok()), scene.blast.as_mut()) {
+        b.width = Some(w);
+    }
+    // `SET="key=value;key=value"`: scene overrides as `--set` takes them
+    if let Ok(list) = std::env::var("SET") {
+        let parsed: Vec<_> = list.split(';').filter(|t| !t.is_empty()).map(Override::parse).collect();
+        let parsed: Vec<_> = parsed.into_iter().collect::<Result<_, _>>().expect("SET: key=value;key=value");
+        scene = overrides::apply(&scene, &parsed).expect("SET: an override the scene takes");
     }
     let scheme = scheme.as_str();
     let SchemeSpec::Modern(p) = scene.physics.scheme else { return scene };
@@ -175,13 +186,14 @@ fn sedov(scheme: &str) -> Result<(), Box<dyn std::error::Error>> {
     let r_exact = exact.front(f.time()).ok_or("front")?;
     let e0 = first.diagnostics.total;
     println!(
-        "sedov-3d {scheme:<20} N {} steps {steps} wall {wall:.2} s: sL1 {:.4}, shock radius {:.4} vs {:.4} ({:+.2}%), dE/E {:+.2e}, |momentum| {:.1e}",
+        "sedov-3d {scheme:<20} N {} steps {steps} wall {wall:.2} s: sL1 {:.4}, shock radius {:.4} vs {:.4} ({:+.2}%), dE/E {:+.2e} (booked to u {:+.2e}), |momentum| {:.1e}",
         f.len(),
         sum / n as f64 / 4.0,
         r_peak,
         r_exact,
         100.0 * (r_peak / r_exact - 1.0),
         (f.diagnostics.total - e0) / e0,
+        f.diagnostics.booked / e0,
         f.diagnostics.momentum
     );
     Ok(())

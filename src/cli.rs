@@ -739,6 +739,8 @@ struct Summary {
     steps: u64,
     time: f64,
     energy_rel: f64,
+    /// Energy individual stepping booked to u, relative to the initial total (0 otherwise).
+    booked_rel: f64,
     /// A barotropic gas has no energy equation: what viscosity dissipates is lost, not heat.
     barotropic: bool,
     /// For a blast: the measured shock radius and, where exact, the exact one; else `None`.
@@ -776,7 +778,13 @@ impl Summary {
     /// note for a barotropic gas), the shock radius of a blast or the front radius of a cloud,
     /// and the L1 density error where exact.
     fn line(&self, wall: f64) -> String {
-        let note = if self.barotropic { "; barotropic: viscous heat is not kept" } else { "" };
+        let note = if self.barotropic {
+            "; barotropic: viscous heat is not kept".to_owned()
+        } else if self.booked_rel != 0.0 {
+            format!("; kick work booked to u {:+.3e}", self.booked_rel)
+        } else {
+            String::new()
+        };
         let radius = match self.shock {
             Some((measured, exact)) => {
                 let m = measured.map_or("n/a".to_owned(), |r| format!("{r:.4}"));
@@ -851,6 +859,7 @@ fn run_one(
         steps: sim.steps(),
         time: sim.time(),
         energy_rel: if e0 != 0.0 { (d.total - e0) / e0.abs() } else { 0.0 },
+        booked_rel: if e0 != 0.0 { d.booked / e0.abs() } else { 0.0 },
         barotropic: matches!(scene.physics.eos, blastwave::physics::Eos::Barotropic { .. }),
         shock,
         front_radius: d.front_radius,

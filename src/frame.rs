@@ -89,6 +89,11 @@ pub struct Diagnostics {
     /// Particle updates so far: the sum over steps of the particles active in each.
     #[serde(skip)]
     pub updates: u64,
+    /// Energy booked to u so far by individual stepping (sum m of the kicks' kinetic work less
+    /// their change of |v|^2/2; see `solver::individual`): what the kick–drift–kick kicks would
+    /// otherwise have lost or gained, the integrator's own energy error. 0 under global stepping.
+    #[serde(skip)]
+    pub booked: f64,
 }
 
 /// The values of one field, one a particle, in particle order.

@@ -34,9 +34,10 @@ fn individual_steps_conserve_energy_on_sedov_2d() {
     let e0 = sim.diagnostics().total;
     blastwave::driver::run_to_end(sim.as_mut()).expect("run");
     let e = sim.diagnostics().total;
-    // measured -7.1e-4, as global stepping (-7e-4); per-particle kicks without the pair
-    // exchange gave +3.1e-3
-    assert!(((e - e0) / e0).abs() < 1.5e-3, "energy {e0} -> {e} ({:e})", (e - e0) / e0);
+    // the kicks' kinetic work is booked against u, so energy is conserved to round-off
+    // (measured ~1e-13); before, -7.1e-4 as with global stepping, and +3.1e-3 with per-particle
+    // kicks without the pair exchange
+    assert!(((e - e0) / e0).abs() < 1e-10, "energy {e0} -> {e} ({:e})", (e - e0) / e0);
     assert_eq!(sim.time(), 0.05, "the run lands exactly on t_end");
 }
 
@@ -96,4 +97,21 @@ fn individual_steps_are_bitwise_identical_across_threads_and_searches() {
     assert_eq!(one, snapshot(2, NeighbourMethod::Kdtree), "1 vs 2 threads");
     assert_eq!(one, snapshot(2, NeighbourMethod::Cells), "kdtree vs cells");
     assert_eq!(one, snapshot(1, NeighbourMethod::Brute), "kdtree vs brute");
+}
+
+#[test]
+fn kick_work_booked_to_u_conserves_energy_on_sod_1d() {
+    // the shock tube wakes particles and moves them between bins all the time: before the
+    // kicks' work was booked to u its total energy changed by +8.6e-5 (720 particles)
+    let mut sod = preset("sod-1d").expect("preset").with_particles(360).expect("rescale");
+    sod.physics.stepping = individual();
+    sod.t_end = 0.1;
+    let mut sim = build(&sod, &RunOptions::default()).expect("build");
+    let e0 = sim.diagnostics().total;
+    blastwave::driver::run_to_end(sim.as_mut()).expect("run");
+    let d = sim.diagnostics();
+    let (change, booked) = ((d.total - e0) / e0, d.booked / e0);
+    assert!(change.abs() < 1e-10, "energy {e0} -> {} ({change:e})", d.total);
+    // what was booked is the integrator's error: small, but not nothing
+    assert!(booked != 0.0 && booked.abs() < 1e-3, "booked {booked:e} of the energy");
 }

@@ -52,7 +52,7 @@ pub struct Scene {
 }
 
 /// A point blast: `energy` added as internal energy to the particles around `center`, weighted
-/// by the kernel W(|r - center|, h) with the h of the particle nearest the centre.
+/// by the kernel W(|r - center|, width h_c) with h_c the h of the particle nearest the centre.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Blast {
@@ -60,6 +60,11 @@ pub struct Blast {
     pub energy: f64,
     /// Where (dim components).
     pub center: Vec<f64>,
+    /// The deposit kernel's smoothing length in units of h_c, the h of the particle nearest the
+    /// centre (dimensionless; default 1: the central particle's own kernel). Phantom's Sedov
+    /// set-up spreads the energy over twice its h.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width: Option<f64>,
     /// Measured shock radii to show the run against (`"taylor-1950"`: Trinity; SI units).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub measured: Option<MeasuredRadii>,
@@ -438,9 +443,23 @@ impl Blast {
         check(positive(self.energy), "energy", || format!("must be positive and finite (got {})", self.energy))?;
         check(self.center.len() == dim && self.center.iter().all(|c| c.is_finite()), "center", || {
             format!("must have {dim} finite components")
-        })
+        })?;
+        if let Some(w) = self.width {
+            check(positive(w) && w <= MAX_BLAST_WIDTH, "width", || {
+                format!("must be in (0, {MAX_BLAST_WIDTH}] central smoothing lengths (got {w})")
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The deposit kernel's h in units of the central particle's h.
+    pub fn width(&self) -> f64 {
+        self.width.unwrap_or(1.0)
     }
 }
+
+/// Widest blast deposit, in central smoothing lengths (wider is no longer a point blast).
+pub const MAX_BLAST_WIDTH: f64 = 20.0;
 
 impl Shape {
     /// Checks the shape's components and extents in `dim` dimensions.

@@ -98,11 +98,11 @@ fn sedov(dim: usize, spacing: f64) -> Scene {
     // 0.071), density peak -0.7% and -3.6% from R_s
     s.physics = modern_physics(gamma, 0.5);
     // a blast is a thin hot shell in cold gas at rest: individual steps. Measured on sedov-3d
-    // (32^3, t = 0.05, 2 threads): 330,608 particle updates against 2,228,224 with one global dt,
-    // CPU 13.8 s (wall 7.6) against 35.1 s (wall 18.3), sL1 0.0652 against 0.0645, total-energy
-    // change -1.0e-3 against -1.6e-3
+    // (32^3, t = 0.05, 2 threads): 330,776 particle updates against 2,228,224 with one global dt,
+    // CPU 9.8 s (wall 5.5) against 28.0 s (wall 14.7), sL1 0.0646 against 0.0645, total-energy
+    // change 2e-13 (the kicks' work booked to u, -1.06e-3 of it) against -1.6e-3
     s.physics.stepping = Stepping::Individual { dt_max: None };
-    s.blast = Some(Blast { energy: 1.0, center: vec![0.0; dim], measured: None });
+    s.blast = Some(Blast { energy: 1.0, center: vec![0.0; dim], width: None, measured: None });
     s
 }
 
@@ -122,6 +122,12 @@ fn sod(spacing_left: f64) -> Scene {
     // pressure: hfact 1.2: 0.00325, 0.00439, 0.00336; hfact 1.1: 0.00253, 0.00376, 0.00265
     // (PySPH on this machine: 0.0035, 0.0050, 0.0028).
     s.physics.hfact = Some(1.1);
+    // individual steps, as the blasts: here they buy nothing (the whole tube between the fans
+    // moves; 1440 particles to t = 0.15: 1,228,370 particle updates in 1028 steps against
+    // 1,058,400 in 735 with one global dt, whose dt is not rounded down to a power of two) and
+    // cost a little accuracy (0.00266, 0.00407, 0.00279 against the figures above, still below
+    // PySPH's); total-energy change at 720 particles 5e-15 against -5.9e-6 with one global dt
+    s.physics.stepping = Stepping::Individual { dt_max: None };
     s
 }
 
@@ -222,7 +228,12 @@ fn trinity() -> Scene {
     // global dt, the same yield within 2%: 23.6 kt against 23.2 kt)
     s.physics = modern_physics(TRINITY_GAMMA, 0.5);
     s.physics.stepping = Stepping::Individual { dt_max: None };
-    s.blast = Some(Blast { energy: TRINITY_ENERGY_J, center: vec![0.0; 3], measured: Some(MeasuredRadii::Taylor1950) });
+    s.blast = Some(Blast {
+        energy: TRINITY_ENERGY_J,
+        center: vec![0.0; 3],
+        width: None,
+        measured: Some(MeasuredRadii::Taylor1950),
+    });
     s.units = Some(Units::default());
     s
 }

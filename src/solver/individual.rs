@@ -18,16 +18,40 @@
 //!    energy pass between particles on different steps as they do on one. The kicks of step 3
 //!    gave each active particle its whole acceleration over its own step; the exchange adds
 //!    the difference pair by pair, and kicks the inactive neighbours. Measured on sedov-3d at
-//!    32^3 to t = 0.05: total-energy change -1.0e-3 (global stepping -1.6e-3; per-particle
-//!    kicks without the exchange +1.0e-3, and +9e-3 on sedov-2d at 128^2 to t = 0.1).
+//!    32^3 to t = 0.05, before the booking of step 6: total-energy change -1.0e-3 (global
+//!    stepping -1.6e-3; per-particle kicks without the exchange +1.0e-3, and +9e-3 on
+//!    sedov-2d at 128^2 to t = 0.1).
 //!    A particle's predicted velocity and u (what its neighbours' forces see) follow the pairs
 //!    on shorter clocks with the rate of their last kick, corrected at each of their kicks:
 //!    a prediction that lags by one pair interval measured +1.0e-2 on sedov-3d at 16^3, by
 //!    half of one +4.9e-3, against -9.7e-4 so.
 //!
+//! 6. at each of its synchronisations a particle's u takes the difference between the kinetic
+//!    work of its kicks since the last one and what they did to |v|^2/2 (the kinetic-work
+//!    booking below).
+//!
 //! A woken particle keeps the opening kicks it had: the exchange gave them to both particles of
 //! each pair alike, so cutting them back on one side only (tried) broke momentum conservation
 //! (4e-5 on sod-1d, whose energy change it did halve: +4.9e-5 against +8.6e-5).
+//!
+//! ## Kinetic-work booking
+//! The pair terms of du/dt are computed with the velocities v_seen the evaluation saw (the
+//! predicted ones), so that sum_i m_i (v_seen,i . a_i + du_i/dt) = 0 over every pair: the
+//! internal energy a kick pays for is the work v_seen . dv. The kick itself changes |v|^2/2 by
+//! (v_before + dv/2) . dv. The two differ at second order in dt, and they do not cancel over a
+//! step when the step length changes while the acceleration is large (a particle entering the
+//! shock drops to shorter bins as it is accelerated): with a ~ constant, a kick–drift–kick
+//! step loses about m a^2 (dt_old^2 - dt_new^2) / 8. Each particle sums v_seen . dv over its
+//! kicks (own and the exchange's, each with the velocity of the evaluation that gave it) and,
+//! at its synchronisation, adds to u that work less its change of |v|^2/2 since the last one:
+//! kinetic plus internal energy is then conserved to round-off, pair by pair, for any bins.
+//! This is the total-energy form of the energy equation (u = e - |v|^2/2 with de/dt = v_seen .
+//! a + du/dt), carried per particle. What it books is reported ([`crate::frame::Diagnostics`]
+//! `booked`, and on the summary line of a run) since it is the integrator's error that the
+//! total energy no longer shows. Measured on sedov-3d at 32^3 to t = 0.05: total-energy change
+//! -1.06e-3 before, 2e-13 after (booked +1.06e-3), sL1 0.0652 -> 0.0646, shock radius -2.06% ->
+//! -2.05%; at 56^3 -1.05e-3 -> -2e-12, sL1 0.0623 -> 0.0626, shock -1.01% -> -0.99%; sod-1d
+//! (720) +8.6e-5 -> 5e-15.
 
 use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 
@@ -53,7 +77,11 @@ impl<V: Point> Simulation<V> {
         for i in 0..n {
             let b = self.bin(&tl, i, dt[i] * first)?;
             let p = &self.particles[i];
-            self.clocks[i].open(&tl, 0, b, p.vel, p.acc, p.u, p.dudt);
+            let c = &mut self.clocks[i];
+            c.open(&tl, 0, b, p.vel, p.acc, p.u, p.dudt);
+            // t = 0 is every particle's first synchronisation
+            c.v_seen = p.vel;
+            c.kinetic = 0.5 * p.vel.norm2();
         }
         // the first kicks of the pairs whose particles start in different bins
         let touched: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
@@ -79,7 +107,7 @@ impl<V: Point> Simulation<V> {
             .par_iter_mut()
             .zip(self.clocks.par_iter_mut())
             .zip(active.par_iter())
-            .zip(ex.par_iter())
+            .zip(ex.par_iter_mut())
             .zip(touched.par_iter())
             .for_each(|((((p, c), &a), e), t)| {
                 if !a && !t.load(Ordering::Relaxed) {
@@ -88,6 +116,10 @@ impl<V: Point> Simulation<V> {
                 c.v_half += e.dv_close + e.dv_open;
                 if energy {
                     c.u_half += e.du_close + e.du_open;
+                }
+                if energy && !a {
+                    // what this tick's evaluation saw: its predicted velocity
+                    c.work += p.vel.dot(e.dv_close + e.dv_open);
                 }
                 if a {
                     // the full velocity has every earlier opening half (in v_half); the pairs
@@ -100,6 +132,18 @@ impl<V: Point> Simulation<V> {
                         p.u += e.du_close;
                         c.pending_du = e.du_open + e.dudt_fine * own_open;
                         c.drift_dudt -= e.dudt_fine;
+                        // the step's kicks changed |v|^2/2 by what they did, not by the work
+                        // v_seen . dv that the pair terms' du/dt paid for: the difference goes
+                        // to u, so that kinetic plus internal energy is conserved pair by pair
+                        let seen = c.v_seen;
+                        let work = c.work + seen.dot(e.dv_close);
+                        let kinetic = 0.5 * p.vel.norm2();
+                        let fix = work - (kinetic - c.kinetic);
+                        p.u += fix;
+                        c.u_half += fix;
+                        e.booked = fix;
+                        c.kinetic = kinetic;
+                        c.work = seen.dot(e.dv_open + p.acc * own_open);
                     }
                 } else {
                     // the pairs' true kicks since their last replace the ramp that predicted them
@@ -115,6 +159,10 @@ impl<V: Point> Simulation<V> {
                 c.fine_dudt = e.dudt_fine;
                 c.fine_since = now;
             });
+        if energy {
+            // in index order: the same sum for any thread count
+            self.booked += self.particles.iter().zip(&ex).map(|(p, e)| p.mass * e.booked).sum::<f64>();
+        }
     }
 
     /// The longest bin within `dt` for particle `i`, or the error that stops a collapsed run.
@@ -150,13 +198,18 @@ impl<V: Point> Simulation<V> {
         let mut step_dt = vec![0.0; n];
         self.particles
             .par_iter_mut()
-            .zip(self.clocks.par_iter())
+            .zip(self.clocks.par_iter_mut())
             .zip(step_dt.par_iter_mut())
             .zip(active.par_iter())
             .for_each(|(((p, c), dt), &a)| {
                 if a {
                     *dt = tl.span(c.end - c.begin);
-                    p.vel = c.v_half + p.acc * (0.5 * *dt);
+                    let kick = p.acc * (0.5 * *dt);
+                    if energy {
+                        c.v_seen = p.vel;
+                        c.work += p.vel.dot(kick);
+                    }
+                    p.vel = c.v_half + kick;
                     if energy {
                         p.u = c.u_half + p.dudt * (0.5 * *dt);
                     }

@@ -191,11 +191,21 @@ pub(crate) struct Exchange<V> {
     pub acc_fine: V,
     /// Their du/dt.
     pub dudt_fine: f64,
+    /// The energy per unit mass booked to u at this kick (see `Simulation::exchange`).
+    pub booked: f64,
 }
 
 impl<V: Point> Default for Exchange<V> {
     fn default() -> Self {
-        Exchange { dv_close: V::ZERO, dv_open: V::ZERO, du_close: 0.0, du_open: 0.0, acc_fine: V::ZERO, dudt_fine: 0.0 }
+        Exchange {
+            dv_close: V::ZERO,
+            dv_open: V::ZERO,
+            du_close: 0.0,
+            du_open: 0.0,
+            acc_fine: V::ZERO,
+            dudt_fine: 0.0,
+            booked: 0.0,
+        }
     }
 }
 

@@ -136,6 +136,8 @@ pub struct Simulation<V: Point> {
     active_last: usize,
     /// Particle updates since the last Morton sort.
     updates_since_sort: u64,
+    /// Energy booked to u by individual stepping so far ([`Diagnostics::booked`]).
+    booked: f64,
 }
 
 impl<V: Point> Simulation<V> {
@@ -177,10 +179,11 @@ impl<V: Point> Simulation<V> {
             now: 0,
             updates: 0,
             active_last: 0,
+            booked: 0.0,
             updates_since_sort: 0,
         };
         if let Some(blast) = &scene.blast {
-            sim.deposit_blast(blast.energy, &V::from_slice(&blast.center));
+            sim.deposit_blast(blast.energy, &V::from_slice(&blast.center), blast.width());
         }
         sim.refresh();
         sim.check()?;
@@ -207,14 +210,14 @@ impl<V: Point> Simulation<V> {
         self.passes.evaluate(&mut self.particles, self.opts.neighbours, &work);
     }
 
-    /// Adds `energy` as internal energy around `center`, weighted by W(|r - center|, h_c) with
-    /// the h of the particle nearest the centre (Sedov initial condition).
-    fn deposit_blast(&mut self, energy: f64, center: &V) {
+    /// Adds `energy` as internal energy around `center`, weighted by W(|r - center|, width h_c)
+    /// with h_c the h of the particle nearest the centre (Sedov initial condition).
+    fn deposit_blast(&mut self, energy: f64, center: &V, width: f64) {
         let p = &mut self.particles;
         let nearest =
             (0..p.len()).min_by(|&a, &b| (p[a].pos - *center).norm2().total_cmp(&(p[b].pos - *center).norm2()));
         let Some(c) = nearest else { return };
-        let hc = p[c].h;
+        let hc = p[c].h * width;
         let w: Vec<f64> = p.iter().map(|q| self.passes.kernel_w((q.pos - *center).norm2().sqrt(), hc)).collect();
         let total: f64 = w.iter().sum();
         for (q, w) in p.iter_mut().zip(w) {
@@ -382,6 +385,7 @@ impl<V: Point> Sim for Simulation<V> {
         d.dt = self.dt_last;
         d.active_fraction = self.active_last as f64 / self.particles.len().max(1) as f64;
         d.updates = self.updates;
+        d.booked = self.booked;
         d
     }
 

@@ -69,6 +69,7 @@ struct Saved<V> {
     updates: u64,
     active_last: usize,
     updates_since_sort: u64,
+    booked: f64,
 }
 
 impl<V: Point> Simulation<V> {
@@ -86,6 +87,7 @@ impl<V: Point> Simulation<V> {
             now: self.now,
             updates: self.updates,
             active_last: self.active_last,
+            booked: self.booked,
             updates_since_sort: self.updates_since_sort,
         };
         Ok(State {
@@ -147,6 +149,7 @@ impl<V: Point> Simulation<V> {
             now: s.now,
             updates: s.updates,
             active_last: s.active_last,
+            booked: s.booked,
             updates_since_sort: s.updates_since_sort,
         };
         sim.check()?;
