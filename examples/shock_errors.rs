@@ -7,8 +7,8 @@
 //! A scheme name may end in `+global` or `+individual` (the stepping; default the preset's) and
 //! `+ac0` (no conductivity); `SEDOV_N` sets the Sedov particle count (default the preset's 32^3), `DT_MAX` the
 //! individual stepping's dt_max, `SHOW_BINS=K` prints the time bins every K steps,
-//! `CFL` and `AC` set the Courant factor and the conductivity, `WIDTH` the blast deposit's width
-//! (in central smoothing lengths), `SET="key=value;..."` any scene override as `--set` takes it.
+//! `CFL` and `AC` set the Courant factor and the conductivity, `SET="key=value;..."` any scene
+//! override as `--set` takes it (`SET="blast.width=0.8"`).
 //!
 //! cargo run --release --example shock_errors [-- sod|sedov] [SCHEME ...]
 
@@ -58,9 +58,6 @@ fn with_scheme(mut scene: Scene, scheme: &str) -> Scene {
     }
     if let Some(c) = std::env::var("CFL").ok().and_then(|v| v.parse().ok()) {
         scene.physics.cfl = c;
-    }
-    if let (Some(w), Some(b)) = (std::env::var("WIDTH").ok().and_then(|v| v.parse().ok()), scene.blast.as_mut()) {
-        b.width = Some(w);
     }
     // `SET="key=value;key=value"`: scene overrides as `--set` takes them
     if let Ok(list) = std::env::var("SET") {

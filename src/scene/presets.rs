@@ -98,9 +98,11 @@ fn sedov(dim: usize, spacing: f64) -> Scene {
     // 0.071), density peak -0.7% and -3.6% from R_s
     s.physics = modern_physics(gamma, 0.5);
     // a blast is a thin hot shell in cold gas at rest: individual steps. Measured on sedov-3d
-    // (32^3, t = 0.05, 2 threads): 330,776 particle updates against 2,228,224 with one global dt,
-    // CPU 9.8 s (wall 5.5) against 28.0 s (wall 14.7), sL1 0.0646 against 0.0645, total-energy
-    // change 2e-13 (the kicks' work booked to u, -1.06e-3 of it) against -1.6e-3
+    // (32^3, t = 0.05, 2 threads, stop 19, before the kinetic-work booking): 330,608 particle
+    // updates against 2,228,224 with one global dt, CPU 9.8 s (wall 5.5) against 28.0 s (wall
+    // 14.7), sL1 0.0652 against 0.0645. With the booking (stop 20, a slower day: the stop-19
+    // binary 11.0 s CPU / 6.3 wall in the same session): 330,776 updates, 11.3 s CPU / 6.4 wall,
+    // sL1 0.0646, total-energy change 2e-13 (booked to u +1.06e-3) against -1.6e-3 global
     s.physics.stepping = Stepping::Individual { dt_max: None };
     s.blast = Some(Blast { energy: 1.0, center: vec![0.0; dim], width: None, measured: None });
     s
