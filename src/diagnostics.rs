@@ -13,6 +13,14 @@ pub const FRONT_MASS_FRACTION: f64 = 0.99;
 /// thread count); `energy` says whether u is evolved. `step`, `time` and `dt` are filled in by
 /// the caller.
 pub fn compute<V: Vector>(p: &[Particle<V>], eos: &Eos, energy: bool) -> Diagnostics {
+    let mut d = sums(p, eos, energy);
+    d.front_radius = front_radius(p, FRONT_MASS_FRACTION);
+    d
+}
+
+/// [`compute`] without the front radius (left 0), which sorts the particles by radius: the
+/// sums and extremes in one pass.
+pub fn sums<V: Vector>(p: &[Particle<V>], eos: &Eos, energy: bool) -> Diagnostics {
     let n = p.len();
     let mut d = Diagnostics {
         density_min: f64::INFINITY,
@@ -44,7 +52,6 @@ pub fn compute<V: Vector>(p: &[Particle<V>], eos: &Eos, energy: bool) -> Diagnos
     d.momentum = mom.norm2().sqrt();
     d.angular_momentum = (ang[0] * ang[0] + ang[1] * ang[1] + ang[2] * ang[2]).sqrt();
     d.neighbours_mean = if n > 0 { neigh as f64 / n as f64 } else { 0.0 };
-    d.front_radius = front_radius(p, FRONT_MASS_FRACTION);
     d
 }
 

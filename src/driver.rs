@@ -55,7 +55,7 @@ fn notify(sim: &dyn Sim, observers: &mut [&mut dyn Observer]) -> Result<()> {
     let frame = observers.iter().any(|o| o.wants_frame(step, last)).then(|| sim.frame());
     match &frame {
         Some(f) => check_diagnostics(&f.diagnostics)?,
-        None => check_diagnostics(&sim.diagnostics())?,
+        None => check_diagnostics(&sim.sums())?,
     }
     for o in observers.iter_mut() {
         let mine = frame.as_ref().filter(|_| o.wants_frame(step, last));

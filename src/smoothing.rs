@@ -6,6 +6,8 @@
 //! iteration of every particle; the few particles whose h leaves the searched range are searched
 //! again, wider, and solved again.
 
+use std::ops::Range;
+
 use rayon::prelude::*;
 
 use crate::kernel::{Kernel, Scale};
@@ -136,13 +138,17 @@ impl Near {
 
 /// Iterates h = hfact (m / rho(h))^(1/d) to consistency, each step by a factor between
 /// [`INITIAL_H_SHRINK`] and [`INITIAL_H_GROW`]; returns the densities and neighbour counts of the
-/// last iteration (at the h before its update).
+/// last iteration (at the h before its update). One candidate query serves each group of
+/// `groups` (contiguous index ranges covering every index, spatially compact for the query to
+/// be small): the sums are the same bits as a query a particle, since each is over a sorted
+/// superset with the exact test (the per-particle queries took 7% of a 56^3 sedov-3d run).
 pub fn initial<V: Point, K: Kernel>(
     method: NeighbourMethod,
     pos: &[V],
     mass: &[f64],
     h: &mut [f64],
     hfact: f64,
+    groups: &[Range<usize>],
 ) -> Vec<DensitySum> {
     let d = V::DIM;
     let mut sums = Vec::new();
@@ -151,16 +157,20 @@ pub fn initial<V: Point, K: Kernel>(
     let radius: Vec<f64> = h.iter().map(|h| K::SUPPORT * h).collect();
     let search = Search::build(method, pos, &radius);
     for _ in 0..INITIAL_H_ITERATIONS {
-        sums = (0..pos.len())
-            .into_par_iter()
+        let hs = &*h;
+        let per_group: Vec<Vec<DensitySum>> = groups
+            .par_iter()
             .map_init(
                 || (search.scratch(), Vec::new()),
-                |(scratch, out), i| {
-                    search.gather(scratch, &pos[i], K::SUPPORT * h[i], out);
-                    density_sum::<V, K>(i, h[i], pos, mass, out)
+                |(scratch, out), g| {
+                    let (center, half) = bounding_sphere(&pos[g.clone()]);
+                    let reach = g.clone().map(|i| K::SUPPORT * hs[i]).fold(0.0, f64::max);
+                    search.gather(scratch, &center, half + reach, out);
+                    g.clone().map(|i| density_sum::<V, K>(i, hs[i], pos, mass, out)).collect()
                 },
             )
             .collect();
+        sums = per_group.into_iter().flatten().collect();
         let worst = h
             .par_iter_mut()
             .zip(sums.par_iter())
@@ -177,6 +187,26 @@ pub fn initial<V: Point, K: Kernel>(
         }
     }
     sums
+}
+
+/// The centre and radius of a sphere around `pos` (the centre of their bounding box, and a hair
+/// more than its half-diagonal: the centre is rounded).
+fn bounding_sphere<V: Vector>(pos: &[V]) -> (V, f64) {
+    let d = V::DIM;
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in pos {
+        for k in 0..d {
+            lo[k] = lo[k].min(p.get(k));
+            hi[k] = hi[k].max(p.get(k));
+        }
+    }
+    let mut c = [0.0; 3];
+    let mut half2 = 0.0;
+    for k in 0..d {
+        c[k] = 0.5 * (lo[k] + hi[k]);
+        half2 += (0.5 * (hi[k] - lo[k])).powi(2);
+    }
+    (V::from_slice(&c), half2.sqrt() * (1.0 + 1e-12))
 }
 
 /// The original method's relaxation of an evolved h toward hfact (m / rho)^(1/d), by the fraction

@@ -5,6 +5,8 @@
 
 use std::ops::Range;
 
+use crate::space::Vector;
+
 /// The octree leaves of particles with sorted Morton `keys` (`bits` bits a dimension in `dim`
 /// dimensions): maximal index ranges whose keys share a prefix and that hold at most `max`
 /// particles, in index order and covering every index.
@@ -44,6 +46,73 @@ fn split(
     }
 }
 
+/// Groups of the active particles of one pass of individual stepping: consecutive `leaves`
+/// (in index order, covering every index) merged while the merged group's active members number
+/// at most `max` and their bounding box's half-diagonal stays within `spread` times the largest
+/// `reach` among them. A leaf with one active member out of eight would otherwise pay a whole
+/// candidate query for it; inactive leaves join the group before them (the loops skip their
+/// members). The ranges cover every index in order. No result depends on the grouping (every
+/// pair test is exact and the candidates are sorted), only the number of queries.
+pub fn active_groups<V: Vector>(
+    leaves: &[Range<usize>],
+    active: &[bool],
+    pos: &[V],
+    reach: &[f64],
+    max: usize,
+    spread: f64,
+) -> Vec<Range<usize>> {
+    let d = V::DIM;
+    let mut out = Vec::new();
+    // the open group: its start, active count, box and largest reach
+    let mut start = 0usize;
+    let mut count = 0usize;
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    let mut r_max = 0.0f64;
+    for leaf in leaves {
+        let (mut llo, mut lhi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        let (mut lcount, mut lr) = (0usize, 0.0f64);
+        for i in leaf.clone() {
+            if !active[i] {
+                continue;
+            }
+            lcount += 1;
+            lr = lr.max(reach[i]);
+            for k in 0..d {
+                let x = pos[i].get(k);
+                llo[k] = llo[k].min(x);
+                lhi[k] = lhi[k].max(x);
+            }
+        }
+        if lcount == 0 {
+            continue;
+        }
+        if count > 0 {
+            let mut half2 = 0.0;
+            let (mut mlo, mut mhi) = (lo, hi);
+            for k in 0..d {
+                mlo[k] = lo[k].min(llo[k]);
+                mhi[k] = hi[k].max(lhi[k]);
+                half2 += (0.5 * (mhi[k] - mlo[k])).powi(2);
+            }
+            let mr = r_max.max(lr);
+            if count + lcount <= max && half2 <= (spread * mr).powi(2) {
+                count += lcount;
+                (lo, hi, r_max) = (mlo, mhi, mr);
+                continue;
+            }
+            out.push(start..leaf.start);
+            start = leaf.start;
+        }
+        count = lcount;
+        (lo, hi, r_max) = (llo, lhi, lr);
+    }
+    let n = active.len();
+    if n > 0 {
+        out.push(start..n);
+    }
+    out
+}
+
 /// Groups of `size` consecutive indices (for particles not in Morton order).
 pub fn fixed_groups(n: usize, size: usize) -> Vec<Range<usize>> {
     let size = size.max(1);
@@ -54,7 +123,7 @@ pub fn fixed_groups(n: usize, size: usize) -> Vec<Range<usize>> {
 mod tests {
     use super::*;
     use crate::particles::{morton_bits, morton_sort};
-    use crate::space::DVec3;
+    use crate::space::{DVec3, Vector};
 
     #[test]
     fn leaves_cover_every_index_once_and_are_small() {
@@ -71,6 +140,43 @@ mod tests {
         // an octree leaf of a unit lattice holds at most 2^3 = 8 points under a limit of 16, and
         // the 13 x 11 x 14 box cuts leaves at its edges: measured 512 groups (250 at best)
         assert!(g.len() >= 2000 / 8 && g.len() < 2000 / 3, "{} groups", g.len());
+    }
+
+    #[test]
+    fn active_groups_cover_every_index_and_merge_sparse_leaves() {
+        let pos: Vec<DVec3> =
+            (0..2000).map(|i| DVec3::new((i % 13) as f64, ((i / 13) % 11) as f64, (i / 143) as f64)).collect();
+        let (perm, keys) = morton_sort(pos.iter().copied());
+        let pos: Vec<DVec3> = perm.iter().map(|&k| pos[k]).collect();
+        let leaves = leaf_groups(&keys, 3, morton_bits(3), 16);
+        // one particle in seven active, each reaching 3 spacings
+        let active: Vec<bool> = (0..2000).map(|i| i % 7 == 0).collect();
+        let reach = vec![3.0; 2000];
+        let g = active_groups(&leaves, &active, &pos, &reach, 16, 0.5);
+        assert_eq!(g.first().map(|r| r.start), Some(0));
+        assert_eq!(g.last().map(|r| r.end), Some(2000));
+        for w in g.windows(2) {
+            assert_eq!(w[0].end, w[1].start);
+        }
+        let leaf_with_active = leaves.iter().filter(|r| (*r).clone().any(|i| active[i])).count();
+        assert!(g.len() < leaf_with_active / 2, "{} groups from {leaf_with_active} leaves", g.len());
+        for r in &g {
+            let members: Vec<usize> = r.clone().filter(|&i| active[i]).collect();
+            assert!(!members.is_empty() && members.len() <= 16, "{r:?}: {} active", members.len());
+            let mut half2 = 0.0;
+            for k in 0..3 {
+                let (lo, hi) = members.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| {
+                    (lo.min(pos[i].get(k)), hi.max(pos[i].get(k)))
+                });
+                half2 += (0.5 * (hi - lo)) * (0.5 * (hi - lo));
+            }
+            // a merged group stays within the spread; a single leaf may be wider
+            let one_leaf = leaves.iter().any(|l| l.start <= members[0] && members[members.len() - 1] < l.end);
+            assert!(one_leaf || half2.sqrt() <= 1.5, "{r:?}: half-diagonal {}", half2.sqrt());
+        }
+        // none active: one group; all active: the leaves
+        assert_eq!(active_groups(&leaves, &[false; 2000], &pos, &reach, 16, 0.5), vec![0..2000]);
+        assert_eq!(active_groups(&leaves, &[true; 2000], &pos, &reach, 1, 0.5), leaves);
     }
 
     #[test]

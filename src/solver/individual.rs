@@ -97,9 +97,10 @@ impl<V: Point> Simulation<V> {
     fn exchange(&mut self, tl: &Timeline, active: &[bool], touched: &[AtomicBool], begin: &[u64], now: u64) {
         let n = self.particles.len();
         let energy = self.passes.has_energy();
-        let end: Vec<u64> = self.clocks.iter().map(|c| c.end).collect();
+        let end: Vec<u64> = self.clocks.par_iter().map(|c| c.end).collect();
         let pc = PairClocks { active, touched, begin, end: &end, now, tick: tl.tick };
-        let mut ex = vec![Exchange::default(); n];
+        let mut ex = std::mem::take(&mut self.exchanged);
+        ex.resize(n, Exchange::default());
         let work = Work { groups: &self.groups, active: Some(active), limiter: None, reuse_search: true };
         self.passes.exchange(&work, &pc, &mut ex);
         let tl = *tl;
@@ -163,6 +164,7 @@ impl<V: Point> Simulation<V> {
             // in index order: the same sum for any thread count
             self.booked += self.particles.iter().zip(&ex).map(|(p, e)| p.mass * e.booked).sum::<f64>();
         }
+        self.exchanged = ex;
     }
 
     /// The longest bin within `dt` for particle `i`, or the error that stops a collapsed run.
@@ -187,9 +189,9 @@ impl<V: Point> Simulation<V> {
         self.passes.predict(&mut self.particles, &active);
 
         let bins: Vec<u8> = self.clocks.par_iter().map(|c| c.bin).collect();
-        let fastest: Vec<AtomicU8> = (0..n).map(|_| AtomicU8::new(u8::MAX)).collect();
-        let wake: Vec<AtomicU8> = (0..n).map(|_| AtomicU8::new(u8::MAX)).collect();
-        let touched: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
+        let fastest: Vec<AtomicU8> = (0..n).into_par_iter().map(|_| AtomicU8::new(u8::MAX)).collect();
+        let wake: Vec<AtomicU8> = (0..n).into_par_iter().map(|_| AtomicU8::new(u8::MAX)).collect();
+        let touched: Vec<AtomicBool> = (0..n).into_par_iter().map(|_| AtomicBool::new(false)).collect();
         let limiter = Limiter { bins: &bins, fastest: &fastest, wake: &wake, touched: &touched };
         let work = Work { groups: &self.groups, active: Some(&active), limiter: Some(limiter), reuse_search: true };
         self.passes.evaluate(&mut self.particles, self.opts.neighbours, &work);
@@ -223,7 +225,7 @@ impl<V: Point> Simulation<V> {
         self.passes.timesteps(&self.particles, &active, &factors, &mut crit);
         let mut count = 0usize;
         // the steps' starts before the active ones open their next (the pairs' last kicks)
-        let begin: Vec<u64> = self.clocks.iter().map(|c| c.begin).collect();
+        let begin: Vec<u64> = self.clocks.par_iter().map(|c| c.begin).collect();
         for i in 0..n {
             if !active[i] {
                 continue;
@@ -264,7 +266,7 @@ impl<V: Point> Simulation<V> {
         self.updates += count as u64;
         self.active_last = count;
         self.updates_since_sort += count as u64;
-        let shortest = self.clocks.iter().map(|c| c.bin).min().unwrap_or(MAX_BIN);
+        let shortest = self.clocks.par_iter().map(|c| c.bin).min().unwrap_or(MAX_BIN);
         self.dt_last = tl.span(ticks(shortest));
         if self.opts.sort_every > 0 && self.updates_since_sort >= self.opts.sort_every * n as u64 {
             self.sort();

@@ -15,6 +15,7 @@ use rayon::prelude::*;
 
 use crate::frame::Column;
 use crate::kernel::{Kernel, Scale};
+use crate::neighbours::groups::active_groups;
 use crate::neighbours::search::{Scratch, Search};
 use crate::neighbours::{NeighbourMethod, Point};
 use crate::particles::{Particle, permute};
@@ -33,8 +34,9 @@ pub(crate) trait Passes<V: Point>: Send {
     fn hfact(&self) -> f64;
     /// W(r, h) of the scheme's kernel.
     fn kernel_w(&self, r: f64, h: f64) -> f64;
-    /// The scheme's fields of new particles, and h iterated to consistency.
-    fn initialise(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod);
+    /// The scheme's fields of new particles, and h iterated to consistency (one candidate query
+    /// a group of `groups`).
+    fn initialise(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, groups: &[Range<usize>]);
     /// Every derivative of the active particles of `work` at the current positions: h
     /// (Newton–Raphson schemes), density, forces.
     fn evaluate(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, work: &Work<'_>);
@@ -72,6 +74,9 @@ pub(crate) struct Runner<V: Point, S: Scheme<V>> {
     /// Individual stepping: each group's pairs that the last force pass found (see [`Pairs`]),
     /// kept allocated between passes.
     pairs: Vec<GroupPairs>,
+    /// The groups of the last pass (the active particles' groups under individual stepping),
+    /// which the recorded pairs follow.
+    pass_groups: Vec<Range<usize>>,
     _dim: std::marker::PhantomData<V>,
 }
 
@@ -113,6 +118,7 @@ impl<V: Point> SchemeVisitor<V> for MakeRunner {
             cache: None,
             last: None,
             pairs: Vec::new(),
+            pass_groups: Vec::new(),
             _dim: std::marker::PhantomData,
         })
     }
@@ -134,6 +140,7 @@ pub(crate) struct Work<'a> {
 
 /// What the force pass learns for the Saitoh & Makino (2009) limiter: each active particle's
 /// fastest neighbour, and the inactive particles that must wake.
+#[derive(Clone, Copy)]
 pub(crate) struct Limiter<'a> {
     /// Each particle's current time bin (a larger bin is a longer step).
     pub bins: &'a [u8],
@@ -208,6 +215,17 @@ impl<V: Point> Default for Exchange<V> {
         }
     }
 }
+
+/// The most active particles a merged group of individual stepping holds ([`active_groups`]).
+const ACTIVE_GROUP_SIZE: usize = 16;
+
+/// How far a merged group may spread: its active members' bounding half-diagonal at most this
+/// fraction of their largest search radius (an octree leaf of eight lattice particles spreads
+/// about 0.36 of a support at hfact 1.2). Measured on sedov-3d (2 threads, CPU s of the whole
+/// run, same session): at 56^3 leaves alone 106.5, merged (16, 0.5) 95.3; at 32^3 13.75 ->
+/// 13.26; (16, 0.35) 93.9 against 93.7, (32, 0.5) 97.5, (16, 0.7) and (32, 0.7) slower at
+/// 32^3 (14.3, 14.7).
+const ACTIVE_GROUP_SPREAD: f64 = 0.5;
 
 /// A particle's timestep may be at most 2^LIMIT_BINS = 4 times any neighbour's.
 pub(crate) const LIMIT_BINS: u8 = 2;
@@ -412,15 +430,15 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         if let Smoothing::NewtonRaphson { .. } = smoothing {
             // The integrator's predictor h + dt dh/dt can go negative under strong compression:
             // restart such a particle from the last density's hfact (m / rho)^(1/d) instead.
-            for p in parts.iter_mut() {
+            parts.par_iter_mut().for_each(|p| {
                 if !(p.h.is_finite() && p.h > 0.0) {
                     let guess = smoothing::target(hfact, p.mass, p.rho, V::DIM);
                     p.h = if guess.is_finite() && guess > 0.0 { guess } else { f64::MIN_POSITIVE.sqrt() };
                 }
-            }
+            });
         }
         let margin = if let Smoothing::NewtonRaphson { .. } = smoothing { smoothing::MARGIN } else { 1.0 };
-        parts.iter().map(|p| support * (margin * p.h)).collect()
+        parts.par_iter().map(|p| support * (margin * p.h)).collect()
     }
 
     /// The neighbour index for a pass over `pos`: the kept one if `work` allows and it is still
@@ -449,8 +467,8 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let scheme = &self.scheme;
         let nbr: Vec<S::ForceNbr> =
             parts.par_iter().zip(self.extra.par_iter()).map(|(p, x)| scheme.force_nbr(p, x)).collect();
-        let support: Vec<f64> = parts.iter().map(|p| K::<V, S>::SUPPORT * p.h).collect();
-        let support2: Vec<f64> = support.iter().map(|s| s * s).collect();
+        let support: Vec<f64> = parts.par_iter().map(|p| K::<V, S>::SUPPORT * p.h).collect();
+        let support2: Vec<f64> = support.par_iter().map(|s| s * s).collect();
         search.refresh_supports(&support);
         let search = &*search;
         let limiter = work.limiter.as_ref();
@@ -547,12 +565,12 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         S::Kernel::w(r, h, V::DIM)
     }
 
-    fn initialise(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod) {
+    fn initialise(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, groups: &[Range<usize>]) {
         self.extra = parts.iter().map(|p| self.scheme.init_extra(p)).collect();
         let pos: Vec<V> = parts.iter().map(|p| p.pos).collect();
         let mass: Vec<f64> = parts.iter().map(|p| p.mass).collect();
         let mut h: Vec<f64> = parts.iter().map(|p| p.h).collect();
-        let sums = smoothing::initial::<V, S::Kernel>(method, &pos, &mass, &mut h, self.scheme.hfact());
+        let sums = smoothing::initial::<V, S::Kernel>(method, &pos, &mass, &mut h, self.scheme.hfact(), groups);
         for ((p, h), s) in parts.iter_mut().zip(h).zip(sums) {
             p.h = h;
             p.rho = s.rho;
@@ -562,11 +580,20 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
 
     fn evaluate(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, work: &Work<'_>) {
         let reach = self.reach(parts);
-        let pos: Vec<V> = parts.iter().map(|p| p.pos).collect();
-        let mass: Vec<f64> = parts.iter().map(|p| p.mass).collect();
+        let pos: Vec<V> = parts.par_iter().map(|p| p.pos).collect();
+        let mass: Vec<f64> = parts.par_iter().map(|p| p.mass).collect();
         let mut c = self.search(method, &pos, &reach, work);
-        self.density_pass(parts, &pos, &mass, &reach, work, &c.search);
-        self.force_pass(parts, &pos, work, &mut c.search);
+        // individual stepping: the leaves merged around their active members
+        let mut groups = std::mem::take(&mut self.pass_groups);
+        groups.clear();
+        match work.active {
+            Some(a) => groups = active_groups(work.groups, a, &pos, &reach, ACTIVE_GROUP_SIZE, ACTIVE_GROUP_SPREAD),
+            None => groups.extend_from_slice(work.groups),
+        }
+        let pass = Work { groups: &groups, ..*work };
+        self.density_pass(parts, &pos, &mass, &reach, &pass, &c.search);
+        self.force_pass(parts, &pos, &pass, &mut c.search);
+        self.pass_groups = groups;
         // keep the index only where a later pass may use it
         self.cache = work.reuse_search.then_some(c);
     }
@@ -651,8 +678,9 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
             // ascending y (the groups cover the indices in order)
             let n = pos.len();
             let mut start = vec![0u32; n + 1];
+            let groups = &self.pass_groups;
             let rows = || {
-                work.groups.iter().zip(&self.pairs).flat_map(|(g, r)| {
+                groups.iter().zip(&self.pairs).flat_map(|(g, r)| {
                     let mut at = 0usize;
                     g.clone().filter(|&y| active[y]).zip(r.lens.iter()).map(move |(y, &len)| {
                         let row = &r.idx[at..at + len as usize];
@@ -682,7 +710,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                     }
                 }
             }
-            split(out, work.groups).into_par_iter().zip(work.groups.par_iter()).zip(self.pairs.par_iter()).for_each(
+            split(out, groups).into_par_iter().zip(groups.par_iter()).zip(self.pairs.par_iter()).for_each(
                 |((go, g), r)| {
                     // the offset of the next active member's row in r.idx, and its index in r.lens
                     let (mut at, mut row) = (0usize, 0usize);

@@ -77,6 +77,11 @@ pub trait Sim: Send {
     }
     /// Diagnostics of the current state.
     fn diagnostics(&self) -> Diagnostics;
+    /// The diagnostics without the front radius (left 0): one pass over the particles, without
+    /// the sort by radius, for the check after each step that no frame is made of.
+    fn sums(&self) -> Diagnostics {
+        self.diagnostics()
+    }
     /// A self-contained copy of the current state for an observer.
     fn frame(&self) -> Frame;
     /// The complete evolving state, from which [`restore`] continues with the same bits.
@@ -138,6 +143,9 @@ pub struct Simulation<V: Point> {
     updates_since_sort: u64,
     /// Energy booked to u by individual stepping so far ([`Diagnostics::booked`]).
     booked: f64,
+    /// Individual stepping: the pair exchange's output, kept allocated between steps (every
+    /// entry is written by each exchange).
+    exchanged: Vec<loops::Exchange<V>>,
 }
 
 impl<V: Point> Simulation<V> {
@@ -164,7 +172,7 @@ impl<V: Point> Simulation<V> {
         } else {
             fixed_groups(particles.len(), GROUP_SIZE)
         };
-        passes.initialise(&mut particles, opts.neighbours);
+        passes.initialise(&mut particles, opts.neighbours, &groups);
         let mut sim = Simulation {
             scene: scene.clone(),
             opts: opts.clone(),
@@ -181,6 +189,7 @@ impl<V: Point> Simulation<V> {
             active_last: 0,
             booked: 0.0,
             updates_since_sort: 0,
+            exchanged: Vec::new(),
         };
         if let Some(blast) = &scene.blast {
             sim.deposit_blast(blast.energy, &V::from_slice(&blast.center), blast.width());
@@ -379,7 +388,13 @@ impl<V: Point> Sim for Simulation<V> {
     }
 
     fn diagnostics(&self) -> Diagnostics {
-        let mut d = diagnostics::compute(&self.particles, &self.scene.physics.eos, self.passes.has_energy());
+        let mut d = self.sums();
+        d.front_radius = diagnostics::front_radius(&self.particles, diagnostics::FRONT_MASS_FRACTION);
+        d
+    }
+
+    fn sums(&self) -> Diagnostics {
+        let mut d = diagnostics::sums(&self.particles, &self.scene.physics.eos, self.passes.has_energy());
         d.step = self.step;
         d.time = self.time;
         d.dt = self.dt_last;
