@@ -221,10 +221,10 @@ const ACTIVE_GROUP_SIZE: usize = 16;
 
 /// How far a merged group may spread: its active members' bounding half-diagonal at most this
 /// fraction of their largest search radius (an octree leaf of eight lattice particles spreads
-/// about 0.36 of a support at hfact 1.2). Measured on sedov-3d (2 threads, CPU s of the whole
-/// run, same session): at 56^3 leaves alone 106.5, merged (16, 0.5) 95.3; at 32^3 13.75 ->
-/// 13.26; (16, 0.35) 93.9 against 93.7, (32, 0.5) 97.5, (16, 0.7) and (32, 0.7) slower at
-/// 32^3 (14.3, 14.7).
+/// about 0.36 of a support at hfact 1.2). Measured on sedov-3d with one binary and the sizes
+/// set by hand (2 threads, CPU s of the whole run (task-clock; wall not recorded), one run each,
+/// one session): at 32^3 leaves alone (size 1) 13.75, (16, 0.5) 13.26, (16, 0.7) 14.3, (32,
+/// 0.7) 14.7; at 56^3 (16, 0.5) 93.7, (16, 0.35) 93.9, (32, 0.5) 97.5.
 const ACTIVE_GROUP_SPREAD: f64 = 0.5;
 
 /// A particle's timestep may be at most 2^LIMIT_BINS = 4 times any neighbour's.
