@@ -93,11 +93,73 @@ pub fn morton_bits(dim: usize) -> u32 {
     63 / dim as u32
 }
 
-/// Reorders `v` so that new index k holds old index `perm[k]` (a no-op for an empty `v`).
-pub fn permute<T: Copy>(v: &mut Vec<T>, perm: &[usize]) {
+/// Reorders `v` so that new index k holds old index `perm[k]` (a no-op for an empty `v`), in
+/// place: one cycle of the permutation at a time, with a bit a particle to mark the cycles done,
+/// instead of a second copy of `v` (the clocks of individual stepping are ~220 B a particle).
+pub fn permute<T: Copy>(v: &mut [T], perm: &[usize]) {
     if v.is_empty() {
         return;
     }
-    let out: Vec<T> = perm.iter().map(|&k| v[k]).collect();
-    *v = out;
+    assert_eq!(v.len(), perm.len(), "a permutation of {} items applied to {}", perm.len(), v.len());
+    let mut done = vec![0u64; v.len().div_ceil(64)];
+    for start in 0..v.len() {
+        if done[start / 64] >> (start % 64) & 1 == 1 {
+            continue;
+        }
+        let first = v[start];
+        let mut k = start;
+        loop {
+            done[k / 64] |= 1 << (k % 64);
+            let next = perm[k];
+            if next == start {
+                v[k] = first;
+                break;
+            }
+            assert!(done[next / 64] >> (next % 64) & 1 == 0, "not a permutation: {next} appears twice");
+            v[k] = v[next];
+            k = next;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::permute;
+    use rand::seq::SliceRandom;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn permute_in_place_matches_a_gathered_copy() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        for n in [1usize, 2, 3, 63, 64, 65, 1000] {
+            for _ in 0..4 {
+                let mut perm: Vec<usize> = (0..n).collect();
+                perm.shuffle(&mut rng);
+                let v: Vec<u64> = (0..n).map(|_| rng.random()).collect();
+                let expected: Vec<u64> = perm.iter().map(|&k| v[k]).collect();
+                let mut w = v.clone();
+                permute(&mut w, &perm);
+                assert_eq!(w, expected, "n = {n}");
+            }
+        }
+        // one long cycle and the identity
+        let n = 10;
+        let cycle: Vec<usize> = (0..n).map(|k| (k + 1) % n).collect();
+        let mut w: Vec<usize> = (0..n).collect();
+        permute(&mut w, &cycle);
+        assert_eq!(w, cycle);
+        let id: Vec<usize> = (0..n).collect();
+        permute(&mut w, &id);
+        assert_eq!(w, cycle);
+        let mut empty: Vec<u8> = Vec::new();
+        permute(&mut empty, &id);
+        assert!(empty.is_empty());
+    }
+
+    #[test]
+    #[should_panic(expected = "not a permutation")]
+    fn permute_refuses_a_repeated_index() {
+        let mut w = vec![1, 2, 3];
+        permute(&mut w, &[1, 1, 0]);
+    }
 }

@@ -11,10 +11,11 @@ use std::ops::Range;
 use rayon::prelude::*;
 
 use crate::kernel::{Kernel, Scale};
+use crate::neighbours::groups::split_groups;
 use crate::neighbours::search::Search;
 use crate::neighbours::{self, NeighbourList, NeighbourMethod, Point};
 use crate::physics::DensitySum;
-use crate::space::Vector;
+use crate::space::{Bounds, Vector};
 
 /// Iterations allowed for the initial smoothing lengths.
 const INITIAL_H_ITERATIONS: usize = 60;
@@ -151,26 +152,24 @@ pub fn initial<V: Point, K: Kernel>(
     groups: &[Range<usize>],
 ) -> Vec<DensitySum> {
     let d = V::DIM;
-    let mut sums = Vec::new();
+    let mut sums = vec![DensitySum::default(); pos.len()];
     // the positions stay: one index serves every iteration (each query's candidates are a
     // sorted superset, and density_sum applies the same exact test r < SUPPORT h as a gather)
     let radius: Vec<f64> = h.iter().map(|h| K::SUPPORT * h).collect();
     let search = Search::build(method, pos, &radius);
     for _ in 0..INITIAL_H_ITERATIONS {
         let hs = &*h;
-        let per_group: Vec<Vec<DensitySum>> = groups
-            .par_iter()
-            .map_init(
-                || (search.scratch(), Vec::new()),
-                |(scratch, out), g| {
-                    let (center, half) = bounding_sphere(&pos[g.clone()]);
-                    let reach = g.clone().map(|i| K::SUPPORT * hs[i]).fold(0.0, f64::max);
-                    search.gather(scratch, &center, half + reach, out);
-                    g.clone().map(|i| density_sum::<V, K>(i, hs[i], pos, mass, out)).collect()
-                },
-            )
-            .collect();
-        sums = per_group.into_iter().flatten().collect();
+        split_groups(&mut sums, groups).into_par_iter().zip(groups.par_iter()).for_each_init(
+            || (search.scratch(), Vec::new()),
+            |(scratch, out), (gs, g)| {
+                let (center, half) = Bounds::of(&pos[g.clone()]).sphere();
+                let reach = g.clone().map(|i| K::SUPPORT * hs[i]).fold(0.0, f64::max);
+                search.gather(scratch, &center, half + reach, out);
+                for (s, i) in gs.iter_mut().zip(g.clone()) {
+                    *s = density_sum::<V, K>(i, hs[i], pos, mass, out);
+                }
+            },
+        );
         let worst = h
             .par_iter_mut()
             .zip(sums.par_iter())
@@ -187,26 +186,6 @@ pub fn initial<V: Point, K: Kernel>(
         }
     }
     sums
-}
-
-/// The centre and radius of a sphere around `pos` (the centre of their bounding box, and a hair
-/// more than its half-diagonal: the centre is rounded).
-fn bounding_sphere<V: Vector>(pos: &[V]) -> (V, f64) {
-    let d = V::DIM;
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for p in pos {
-        for k in 0..d {
-            lo[k] = lo[k].min(p.get(k));
-            hi[k] = hi[k].max(p.get(k));
-        }
-    }
-    let mut c = [0.0; 3];
-    let mut half2 = 0.0;
-    for k in 0..d {
-        c[k] = 0.5 * (lo[k] + hi[k]);
-        half2 += (0.5 * (hi[k] - lo[k])).powi(2);
-    }
-    (V::from_slice(&c), half2.sqrt() * (1.0 + 1e-12))
 }
 
 /// The original method's relaxation of an evolved h toward hfact (m / rho)^(1/d), by the fraction

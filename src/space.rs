@@ -174,6 +174,66 @@ impl Vector for DVec3 {
     }
 }
 
+/// An axis-aligned bounding box of points of `V`, grown a point at a time (empty until the
+/// first): the groups' search spheres are built from it.
+#[derive(Clone, Copy, Debug)]
+pub struct Bounds<V> {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    _dim: std::marker::PhantomData<V>,
+}
+
+impl<V: Vector> Default for Bounds<V> {
+    fn default() -> Self {
+        Bounds { lo: [f64::INFINITY; 3], hi: [f64::NEG_INFINITY; 3], _dim: std::marker::PhantomData }
+    }
+}
+
+impl<V: Vector> Bounds<V> {
+    /// The box of `points`.
+    pub fn of(points: &[V]) -> Self {
+        let mut b = Self::default();
+        for &p in points {
+            b.add(p);
+        }
+        b
+    }
+
+    /// Grows the box to hold `p`.
+    #[inline]
+    pub fn add(&mut self, p: V) {
+        for k in 0..V::DIM {
+            self.lo[k] = self.lo[k].min(p.get(k));
+            self.hi[k] = self.hi[k].max(p.get(k));
+        }
+    }
+
+    /// The box holding both.
+    pub fn union(&self, other: &Self) -> Self {
+        let mut b = *self;
+        for k in 0..V::DIM {
+            b.lo[k] = self.lo[k].min(other.lo[k]);
+            b.hi[k] = self.hi[k].max(other.hi[k]);
+        }
+        b
+    }
+
+    /// The squared half-diagonal (length^2).
+    pub fn half_diagonal2(&self) -> f64 {
+        (0..V::DIM).map(|k| (0.5 * (self.hi[k] - self.lo[k])).powi(2)).fold(0.0, |a, x| a + x)
+    }
+
+    /// A sphere (centre, radius) around the box: its centre and a hair more than its
+    /// half-diagonal, since the centre is rounded. Meaningless for an empty box.
+    pub fn sphere(&self) -> (V, f64) {
+        let mut c = [0.0; 3];
+        for k in 0..V::DIM {
+            c[k] = 0.5 * (self.lo[k] + self.hi[k]);
+        }
+        (V::from_slice(&c), self.half_diagonal2().sqrt() * (1.0 + 1e-12))
+    }
+}
+
 /// Volume of the unit ball in d dimensions (1D: 2, 2D: pi, 3D: 4 pi / 3).
 pub fn unit_ball_volume(dim: usize) -> f64 {
     match dim {

@@ -5,7 +5,7 @@
 
 use std::ops::Range;
 
-use crate::space::Vector;
+use crate::space::{Bounds, Vector};
 
 /// The octree leaves of particles with sorted Morton `keys` (`bits` bits a dimension in `dim`
 /// dimensions): maximal index ranges whose keys share a prefix and that hold at most `max`
@@ -61,15 +61,14 @@ pub fn active_groups<V: Vector>(
     max: usize,
     spread: f64,
 ) -> Vec<Range<usize>> {
-    let d = V::DIM;
     let mut out = Vec::new();
     // the open group: its start, active count, box and largest reach
     let mut start = 0usize;
     let mut count = 0usize;
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    let mut bounds = Bounds::default();
     let mut r_max = 0.0f64;
     for leaf in leaves {
-        let (mut llo, mut lhi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        let mut lb = Bounds::default();
         let (mut lcount, mut lr) = (0usize, 0.0f64);
         for i in leaf.clone() {
             if !active[i] {
@@ -77,38 +76,39 @@ pub fn active_groups<V: Vector>(
             }
             lcount += 1;
             lr = lr.max(reach[i]);
-            for k in 0..d {
-                let x = pos[i].get(k);
-                llo[k] = llo[k].min(x);
-                lhi[k] = lhi[k].max(x);
-            }
+            lb.add(pos[i]);
         }
         if lcount == 0 {
             continue;
         }
         if count > 0 {
-            let mut half2 = 0.0;
-            let (mut mlo, mut mhi) = (lo, hi);
-            for k in 0..d {
-                mlo[k] = lo[k].min(llo[k]);
-                mhi[k] = hi[k].max(lhi[k]);
-                half2 += (0.5 * (mhi[k] - mlo[k])).powi(2);
-            }
+            let merged = bounds.union(&lb);
             let mr = r_max.max(lr);
-            if count + lcount <= max && half2 <= (spread * mr).powi(2) {
+            if count + lcount <= max && merged.half_diagonal2() <= (spread * mr).powi(2) {
                 count += lcount;
-                (lo, hi, r_max) = (mlo, mhi, mr);
+                (bounds, r_max) = (merged, mr);
                 continue;
             }
             out.push(start..leaf.start);
             start = leaf.start;
         }
         count = lcount;
-        (lo, hi, r_max) = (llo, lhi, lr);
+        (bounds, r_max) = (lb, lr);
     }
     let n = active.len();
     if n > 0 {
         out.push(start..n);
+    }
+    out
+}
+
+/// Disjoint mutable slices of `v`, one a group (`groups` cover `v`'s indices in order).
+pub fn split_groups<'a, T>(mut v: &'a mut [T], groups: &[Range<usize>]) -> Vec<&'a mut [T]> {
+    let mut out = Vec::with_capacity(groups.len());
+    for g in groups {
+        let (head, tail) = v.split_at_mut(g.len());
+        out.push(head);
+        v = tail;
     }
     out
 }

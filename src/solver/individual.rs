@@ -99,8 +99,7 @@ impl<V: Point> Simulation<V> {
         let energy = self.passes.has_energy();
         let end: Vec<u64> = self.clocks.par_iter().map(|c| c.end).collect();
         let pc = PairClocks { active, touched, begin, end: &end, now, tick: tl.tick };
-        let mut ex = std::mem::take(&mut self.exchanged);
-        ex.resize(n, Exchange::default());
+        let mut ex = vec![Exchange::default(); n];
         let work = Work { groups: &self.groups, active: Some(active), limiter: None, reuse_search: true };
         self.passes.exchange(&work, &pc, &mut ex);
         let tl = *tl;
@@ -164,7 +163,6 @@ impl<V: Point> Simulation<V> {
             // in index order: the same sum for any thread count
             self.booked += self.particles.iter().zip(&ex).map(|(p, e)| p.mass * e.booked).sum::<f64>();
         }
-        self.exchanged = ex;
     }
 
     /// The longest bin within `dt` for particle `i`, or the error that stops a collapsed run.

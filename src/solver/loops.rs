@@ -15,12 +15,13 @@ use rayon::prelude::*;
 
 use crate::frame::Column;
 use crate::kernel::{Kernel, Scale};
-use crate::neighbours::groups::active_groups;
+use crate::neighbours::groups::{active_groups, split_groups};
 use crate::neighbours::search::{Scratch, Search};
 use crate::neighbours::{NeighbourMethod, Point};
 use crate::particles::{Particle, permute};
 use crate::physics::scheme::{DensitySum, Scheme, SchemeVisitor, Smoothing, TimestepFactors};
 use crate::smoothing;
+use crate::space::Bounds;
 
 /// What the solver asks of a scheme, whatever its type.
 pub(crate) trait Passes<V: Point>: Send {
@@ -99,9 +100,8 @@ const RECORD_ACTIVE_FRACTION: f64 = 0.25;
 struct ForceView<V, N> {
     pos: Vec<V>,
     nbr: Vec<N>,
-    /// The supports (length) and their squares.
+    /// The supports (length); their squares are recomputed (the same bits as the pass's).
     support: Vec<f64>,
-    support2: Vec<f64>,
     /// Whether the pass recorded its pairs ([`GroupPairs`]).
     recorded: bool,
 }
@@ -255,17 +255,6 @@ const REBUILD_DRIFT: f64 = 0.25;
 /// rebuilt even if little has moved, so that the build cost stays a small part of the work.
 const REBUILD_SERVED: usize = 2;
 
-/// Disjoint mutable slices of `v`, one a group.
-fn split<'a, T>(mut v: &'a mut [T], groups: &[Range<usize>]) -> Vec<&'a mut [T]> {
-    let mut out = Vec::with_capacity(groups.len());
-    for g in groups {
-        let (head, tail) = v.split_at_mut(g.len());
-        out.push(head);
-        v = tail;
-    }
-    out
-}
-
 /// The bounding sphere (centre, radius) of the active members of a group, and the largest of
 /// their `reach` values; `None` if none is active.
 fn sphere<V: Point>(
@@ -274,8 +263,7 @@ fn sphere<V: Point>(
     member: impl Fn(usize) -> bool,
     reach: impl Fn(usize) -> f64,
 ) -> Option<(V, f64, f64)> {
-    let d = V::DIM;
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    let mut bounds = Bounds::default();
     let mut r_max = 0.0f64;
     let mut any = false;
     for i in g.clone() {
@@ -283,23 +271,13 @@ fn sphere<V: Point>(
             continue;
         }
         any = true;
-        for k in 0..d {
-            lo[k] = lo[k].min(pos[i].get(k));
-            hi[k] = hi[k].max(pos[i].get(k));
-        }
+        bounds.add(pos[i]);
         r_max = r_max.max(reach(i));
     }
-    if !any {
-        return None;
-    }
-    let mut c = [0.0; 3];
-    let mut half2 = 0.0;
-    for k in 0..d {
-        c[k] = 0.5 * (lo[k] + hi[k]);
-        half2 += (0.5 * (hi[k] - lo[k])).powi(2);
-    }
-    // a hair wider than the half-diagonal: the centre is rounded
-    Some((V::from_slice(&c), half2.sqrt() * (1.0 + 1e-12), r_max))
+    any.then(|| {
+        let (c, r) = bounds.sphere();
+        (c, r, r_max)
+    })
 }
 
 /// The positions and `value`s of `candidates`, in their order, into `cpos` and `cval`.
@@ -360,9 +338,9 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let nbr: Vec<S::DensityNbr> =
             parts.par_iter().zip(self.extra.par_iter()).map(|(p, x)| scheme.density_nbr(p, x)).collect();
         let d = V::DIM;
-        split(parts, work.groups)
+        split_groups(parts, work.groups)
             .into_par_iter()
-            .zip(split(&mut self.extra, work.groups))
+            .zip(split_groups(&mut self.extra, work.groups))
             .zip(work.groups.par_iter())
             .for_each_init(
                 || Buffers::new(search),
@@ -462,8 +440,11 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
 
     /// The force pass of the active particles over every pair within either support: the
     /// scheme's pair function, then its hook.
-    fn force_pass(&mut self, parts: &mut [Particle<V>], pos: &[V], work: &Work<'_>, search: &mut Search<V>) {
+    /// `pos` is kept (moved, not copied) for the pair exchange when `work` reuses the search.
+    fn force_pass(&mut self, parts: &mut [Particle<V>], pos: Vec<V>, work: &Work<'_>, search: &mut Search<V>) {
         type K<V, S> = <S as Scheme<V>>::Kernel;
+        let kept_pos = pos;
+        let pos = &kept_pos[..];
         let scheme = &self.scheme;
         let nbr: Vec<S::ForceNbr> =
             parts.par_iter().zip(self.extra.par_iter()).map(|(p, x)| scheme.force_nbr(p, x)).collect();
@@ -476,9 +457,9 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let active = work.active.map_or(n, |a| a.iter().filter(|&&x| x).count());
         let record = limiter.is_some() && active as f64 <= RECORD_ACTIVE_FRACTION * n as f64;
         self.pairs.resize_with(work.groups.len(), GroupPairs::default);
-        split(parts, work.groups)
+        split_groups(parts, work.groups)
             .into_par_iter()
-            .zip(split(&mut self.extra, work.groups))
+            .zip(split_groups(&mut self.extra, work.groups))
             .zip(work.groups.par_iter())
             .zip(self.pairs.par_iter_mut())
             .for_each_init(
@@ -543,8 +524,8 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     }
                 },
             );
-        self.last =
-            work.reuse_search.then(|| ForceView { pos: pos.to_vec(), nbr, support, support2, recorded: record });
+        drop(support2);
+        self.last = work.reuse_search.then_some(ForceView { pos: kept_pos, nbr, support, recorded: record });
     }
 }
 
@@ -579,6 +560,8 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
     }
 
     fn evaluate(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, work: &Work<'_>) {
+        // the last pass's view served its exchange: free it before this pass allocates its own
+        self.last = None;
         let reach = self.reach(parts);
         let pos: Vec<V> = parts.par_iter().map(|p| p.pos).collect();
         let mass: Vec<f64> = parts.par_iter().map(|p| p.mass).collect();
@@ -592,7 +575,8 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         }
         let pass = Work { groups: &groups, ..*work };
         self.density_pass(parts, &pos, &mass, &reach, &pass, &c.search);
-        self.force_pass(parts, &pos, &pass, &mut c.search);
+        drop((reach, mass));
+        self.force_pass(parts, pos, &pass, &mut c.search);
         self.pass_groups = groups;
         // keep the index only where a later pass may use it
         self.cache = work.reuse_search.then_some(c);
@@ -645,7 +629,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         let (Some(cache), Some(view)) = (&self.cache, &self.last) else {
             unreachable!("the pair exchange follows a force pass of individual stepping")
         };
-        let ForceView { pos, nbr, support, support2, recorded } = view;
+        let ForceView { pos, nbr, support, recorded } = view;
         let scheme = &self.scheme;
         let PairClocks { active, touched, begin, end, now, tick } = *clocks;
         let member = |i: usize| active[i] || touched[i].load(Ordering::Relaxed);
@@ -710,7 +694,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                     }
                 }
             }
-            split(out, groups).into_par_iter().zip(groups.par_iter()).zip(self.pairs.par_iter()).for_each(
+            split_groups(out, groups).into_par_iter().zip(groups.par_iter()).zip(self.pairs.par_iter()).for_each(
                 |((go, g), r)| {
                     // the offset of the next active member's row in r.idx, and its index in r.lens
                     let (mut at, mut row) = (0usize, 0usize);
@@ -734,7 +718,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
             return;
         }
         let search = &cache.search;
-        split(out, work.groups).into_par_iter().zip(work.groups.par_iter()).for_each_init(
+        split_groups(out, work.groups).into_par_iter().zip(work.groups.par_iter()).for_each_init(
             || Buffers::new(search),
             |b, (go, g)| {
                 let Some((center, half, s_max)) = sphere(pos, g, member, |i| support[i]) else {
@@ -751,7 +735,8 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                                 continue;
                             }
                             let r2 = (pos[x] - pos[y]).norm2();
-                            if !(r2 < support2[x] || r2 < support2[y]) || r2 == 0.0 {
+                            let (sx, sy) = (support[x], support[y]);
+                            if !(r2 < sx * sx || r2 < sy * sy) || r2 == 0.0 {
                                 continue;
                             }
                             kick(&mut e, x, y);

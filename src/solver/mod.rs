@@ -143,9 +143,6 @@ pub struct Simulation<V: Point> {
     updates_since_sort: u64,
     /// Energy booked to u by individual stepping so far ([`Diagnostics::booked`]).
     booked: f64,
-    /// Individual stepping: the pair exchange's output, kept allocated between steps (every
-    /// entry is written by each exchange).
-    exchanged: Vec<loops::Exchange<V>>,
 }
 
 impl<V: Point> Simulation<V> {
@@ -189,7 +186,6 @@ impl<V: Point> Simulation<V> {
             active_last: 0,
             booked: 0.0,
             updates_since_sort: 0,
-            exchanged: Vec::new(),
         };
         if let Some(blast) = &scene.blast {
             sim.deposit_blast(blast.energy, &V::from_slice(&blast.center), blast.width());

@@ -151,7 +151,6 @@ impl<V: Point> Simulation<V> {
             active_last: s.active_last,
             booked: s.booked,
             updates_since_sort: s.updates_since_sort,
-            exchanged: Vec::new(),
         };
         sim.check()?;
         Ok(sim)
