@@ -95,17 +95,23 @@ impl Near {
     #[inline]
     pub fn fill_from<V: Vector>(&mut self, p: V, radius: f64, candidates: &[u32], cpos: &[V], cmass: &[f64]) {
         let lim = radius * radius;
-        self.idx.clear();
-        self.r2.clear();
-        self.m.clear();
+        // Branch-free: each candidate is written to the next free slot, which advances only if
+        // it is kept. About a third are, in no pattern a branch predictor can learn.
+        let n = candidates.len();
+        self.idx.resize(n, 0);
+        self.r2.resize(n, 0.0);
+        self.m.resize(n, 0.0);
+        let mut kept = 0usize;
         for ((&j, &q), &m) in candidates.iter().zip(cpos).zip(cmass) {
             let r2 = (p - q).norm2();
-            if r2 < lim {
-                self.idx.push(j);
-                self.r2.push(r2);
-                self.m.push(m);
-            }
+            self.idx[kept] = j;
+            self.r2[kept] = r2;
+            self.m[kept] = m;
+            kept += usize::from(r2 < lim);
         }
+        self.idx.truncate(kept);
+        self.r2.truncate(kept);
+        self.m.truncate(kept);
     }
 
     /// Number of candidates kept.

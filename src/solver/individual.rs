@@ -99,20 +99,33 @@ impl<V: Point> Simulation<V> {
         let energy = self.passes.has_energy();
         let end: Vec<u64> = self.clocks.par_iter().map(|c| c.end).collect();
         let pc = PairClocks { active, touched, begin, end: &end, now, tick: tl.tick };
-        let mut ex = vec![Exchange::default(); n];
+        // the particles with a pair kicked now: the exchange's output is kept for them only
+        let members: Vec<u32> = (0..n as u32)
+            .into_par_iter()
+            .filter(|&x| active[x as usize] || touched[x as usize].load(Ordering::Relaxed))
+            .collect();
+        let mut ex = vec![Exchange::default(); members.len()];
         let work = Work { groups: &self.groups, active: Some(active), limiter: None, reuse_search: true };
-        self.passes.exchange(&work, &pc, &mut ex);
+        self.passes.exchange(&work, &pc, &members, &mut ex);
         let tl = *tl;
-        self.particles
+        // the energy each particle's kick booked to u (mass x energy / mass), summed below in
+        // index order: the same sum for any thread count
+        let booked: Vec<f64> = self
+            .particles
             .par_iter_mut()
             .zip(self.clocks.par_iter_mut())
             .zip(active.par_iter())
-            .zip(ex.par_iter_mut())
             .zip(touched.par_iter())
-            .for_each(|((((p, c), &a), e), t)| {
+            .enumerate()
+            .map(|(x, (((p, c), &a), t))| {
                 if !a && !t.load(Ordering::Relaxed) {
-                    return; // no pair of it kicked now
+                    return 0.0; // no pair of it kicked now
                 }
+                let Ok(slot) = members.binary_search(&(x as u32)) else {
+                    unreachable!("particle {x} is active or touched, so a member")
+                };
+                let e = &ex[slot];
+                let mut booked = 0.0;
                 c.v_half += e.dv_close + e.dv_open;
                 if energy {
                     c.u_half += e.du_close + e.du_open;
@@ -141,7 +154,7 @@ impl<V: Point> Simulation<V> {
                         let fix = work - (kinetic - c.kinetic);
                         p.u += fix;
                         c.u_half += fix;
-                        e.booked = fix;
+                        booked = p.mass * fix;
                         c.kinetic = kinetic;
                         c.work = seen.dot(e.dv_open + p.acc * own_open);
                     }
@@ -158,10 +171,11 @@ impl<V: Point> Simulation<V> {
                 c.fine_acc = e.acc_fine;
                 c.fine_dudt = e.dudt_fine;
                 c.fine_since = now;
-            });
+                booked
+            })
+            .collect();
         if energy {
-            // in index order: the same sum for any thread count
-            self.booked += self.particles.iter().zip(&ex).map(|(p, e)| p.mass * e.booked).sum::<f64>();
+            self.booked += booked.iter().sum::<f64>();
         }
     }
 

@@ -52,8 +52,9 @@ pub(crate) trait Passes<V: Point>: Send {
     /// The smallest timestep any particle allows, and that particle's index.
     fn timestep(&self, parts: &[Particle<V>], c: &TimestepFactors) -> (f64, usize);
     /// Individual stepping's pair exchange after the force pass of `work` and the new steps
-    /// (see [`Exchange`]): into `out`, for every particle of `clocks`.
-    fn exchange(&self, work: &Work<'_>, clocks: &PairClocks<'_>, out: &mut [Exchange<V>]);
+    /// (see [`Exchange`]): into `out`, one entry for each of `members` (the particles that are
+    /// active or touched, ascending), in their order.
+    fn exchange(&self, work: &Work<'_>, clocks: &PairClocks<'_>, members: &[u32], out: &mut [Exchange<V>]);
     /// Reorders the scheme's fields as the particles were (new k = old `perm[k]`).
     fn permute(&mut self, perm: &[usize]);
     /// The scheme's own fields, for a frame.
@@ -198,21 +199,11 @@ pub(crate) struct Exchange<V> {
     pub acc_fine: V,
     /// Their du/dt.
     pub dudt_fine: f64,
-    /// The energy per unit mass booked to u at this kick (see `Simulation::exchange`).
-    pub booked: f64,
 }
 
 impl<V: Point> Default for Exchange<V> {
     fn default() -> Self {
-        Exchange {
-            dv_close: V::ZERO,
-            dv_open: V::ZERO,
-            du_close: 0.0,
-            du_open: 0.0,
-            acc_fine: V::ZERO,
-            dudt_fine: 0.0,
-            booked: 0.0,
-        }
+        Exchange { dv_close: V::ZERO, dv_open: V::ZERO, du_close: 0.0, du_open: 0.0, acc_fine: V::ZERO, dudt_fine: 0.0 }
     }
 }
 
@@ -255,6 +246,19 @@ const REBUILD_DRIFT: f64 = 0.25;
 /// rebuilt even if little has moved, so that the build cost stays a small part of the work.
 const REBUILD_SERVED: usize = 2;
 
+/// For each group (covering the indices in order), the range of `members` (ascending indices)
+/// that fall in it: the groups' slices of an output kept for the members only.
+fn member_ranges(members: &[u32], groups: &[Range<usize>]) -> Vec<Range<usize>> {
+    groups
+        .iter()
+        .map(|g| {
+            let lo = members.partition_point(|&m| (m as usize) < g.start);
+            let hi = members.partition_point(|&m| (m as usize) < g.end);
+            lo..hi
+        })
+        .collect()
+}
+
 /// The bounding sphere (centre, radius) of the active members of a group, and the largest of
 /// their `reach` values; `None` if none is active.
 fn sphere<V: Point>(
@@ -289,6 +293,22 @@ fn gather_beside<V: Point>(candidates: &[u32], pos: &[V], value: &[f64], cpos: &
     cval.extend(candidates.iter().map(|&j| value[j as usize]));
 }
 
+/// The places k of the candidates that form a pair with a particle at `p` of squared support
+/// `s2` (|p - cpos[k]|^2 below `s2` or below the candidate's own `cs2[k]`), ascending, into
+/// `hits`. Branch-free, as [`smoothing::Near::fill_from`]: a third to a half of a group's
+/// candidates pass, in no pattern a branch predictor learns.
+#[inline]
+fn pairs_within<V: Point>(p: V, s2: f64, cpos: &[V], cs2: &[f64], hits: &mut Vec<u32>) {
+    hits.resize(cpos.len(), 0);
+    let mut kept = 0usize;
+    for (k, (&q, &s2j)) in cpos.iter().zip(cs2).enumerate() {
+        let r2 = (p - q).norm2();
+        hits[kept] = k as u32;
+        kept += usize::from((r2 < s2) | (r2 < s2j));
+    }
+    hits.truncate(kept);
+}
+
 /// Per-thread buffers of the loops.
 struct Buffers<V: Point> {
     scratch: Scratch<V>,
@@ -301,6 +321,8 @@ struct Buffers<V: Point> {
     /// beside them once a group: every member's test then reads contiguous memory.
     cpos: Vec<V>,
     cval: Vec<f64>,
+    /// The places (in `candidates`) of one particle's pairs among them ([`pairs_within`]).
+    hits: Vec<u32>,
 }
 
 impl<V: Point> Buffers<V> {
@@ -313,6 +335,7 @@ impl<V: Point> Buffers<V> {
             wide: Vec::new(),
             cpos: Vec::new(),
             cval: Vec::new(),
+            hits: Vec::new(),
         }
     }
 }
@@ -484,13 +507,12 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         let bin_i = limiter.map_or(0, |l| l.bins[i]);
                         let mut fastest = bin_i;
                         let before = slot.as_deref().map_or(0, |r| r.idx.len());
-                        for ((&j, &q), &s2j) in b.candidates.iter().zip(&b.cpos).zip(&b.cval) {
-                            let dx = ri - q;
+                        pairs_within(ri, s2i, &b.cpos, &b.cval, &mut b.hits);
+                        for &k in &b.hits {
+                            let k = k as usize;
+                            let dx = ri - b.cpos[k];
                             let r2 = dx.norm2();
-                            if !(r2 < s2i || r2 < s2j) {
-                                continue;
-                            }
-                            let j = j as usize;
+                            let j = b.candidates[k] as usize;
                             if j == i {
                                 continue;
                             }
@@ -499,7 +521,11 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                                 fastest = fastest.min(bin_j);
                                 let allowed = bin_i + LIMIT_BINS;
                                 if !work.is_active(j) {
-                                    l.touched[j].store(true, Ordering::Relaxed);
+                                    // a load first: most are touched already, and a store would
+                                    // take the cache line from the other threads
+                                    if !l.touched[j].load(Ordering::Relaxed) {
+                                        l.touched[j].store(true, Ordering::Relaxed);
+                                    }
                                     if bin_j > allowed {
                                         l.wake[j].fetch_min(allowed, Ordering::Relaxed);
                                     }
@@ -625,7 +651,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         best
     }
 
-    fn exchange(&self, work: &Work<'_>, clocks: &PairClocks<'_>, out: &mut [Exchange<V>]) {
+    fn exchange(&self, work: &Work<'_>, clocks: &PairClocks<'_>, members: &[u32], out: &mut [Exchange<V>]) {
         let (Some(cache), Some(view)) = (&self.cache, &self.last) else {
             unreachable!("the pair exchange follows a force pass of individual stepping")
         };
@@ -694,11 +720,16 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                     }
                 }
             }
-            split_groups(out, groups).into_par_iter().zip(groups.par_iter()).zip(self.pairs.par_iter()).for_each(
+            let slots = member_ranges(members, groups);
+            split_groups(out, &slots).into_par_iter().zip(groups.par_iter()).zip(self.pairs.par_iter()).for_each(
                 |((go, g), r)| {
                     // the offset of the next active member's row in r.idx, and its index in r.lens
                     let (mut at, mut row) = (0usize, 0usize);
-                    for (k, x) in g.clone().enumerate() {
+                    let mut slot = 0usize;
+                    for x in g.clone() {
+                        if !member(x) {
+                            continue; // inactive: it has no row
+                        }
                         let mut e = Exchange::default();
                         let partners = if active[x] {
                             let len = r.lens[row] as usize;
@@ -711,39 +742,47 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                         for &y in partners {
                             kick(&mut e, x, y as usize);
                         }
-                        go[k] = e;
+                        go[slot] = e;
+                        slot += 1;
                     }
+                    debug_assert_eq!(slot, go.len(), "the members of group {g:?}");
                 },
             );
             return;
         }
         let search = &cache.search;
-        split_groups(out, work.groups).into_par_iter().zip(work.groups.par_iter()).for_each_init(
+        let slots = member_ranges(members, work.groups);
+        split_groups(out, &slots).into_par_iter().zip(work.groups.par_iter()).for_each_init(
             || Buffers::new(search),
             |b, (go, g)| {
                 let Some((center, half, s_max)) = sphere(pos, g, member, |i| support[i]) else {
-                    go.fill(Exchange::default());
-                    return;
+                    return; // no member: nothing to write
                 };
                 search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
-                for (k, x) in g.clone().enumerate() {
-                    let mut e = Exchange::default();
-                    if member(x) {
-                        for &y in &b.candidates {
-                            let y = y as usize;
-                            if y == x || !(active[x] || active[y]) {
-                                continue;
-                            }
-                            let r2 = (pos[x] - pos[y]).norm2();
-                            let (sx, sy) = (support[x], support[y]);
-                            if !(r2 < sx * sx || r2 < sy * sy) || r2 == 0.0 {
-                                continue;
-                            }
-                            kick(&mut e, x, y);
-                        }
+                // the squared supports are the force pass's bits (the same product)
+                b.cpos.clear();
+                b.cval.clear();
+                b.cpos.extend(b.candidates.iter().map(|&y| pos[y as usize]));
+                b.cval.extend(b.candidates.iter().map(|&y| support[y as usize] * support[y as usize]));
+                let mut slot = 0usize;
+                for x in g.clone() {
+                    if !member(x) {
+                        continue;
                     }
-                    go[k] = e;
+                    let mut e = Exchange::default();
+                    pairs_within(pos[x], support[x] * support[x], &b.cpos, &b.cval, &mut b.hits);
+                    for &k in &b.hits {
+                        let k = k as usize;
+                        let y = b.candidates[k] as usize;
+                        if y == x || !(active[x] || active[y]) || (pos[x] - b.cpos[k]).norm2() == 0.0 {
+                            continue;
+                        }
+                        kick(&mut e, x, y);
+                    }
+                    go[slot] = e;
+                    slot += 1;
                 }
+                debug_assert_eq!(slot, go.len(), "the members of group {g:?}");
             },
         );
     }
