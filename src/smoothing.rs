@@ -96,7 +96,8 @@ impl Near {
     pub fn fill_from<V: Vector>(&mut self, p: V, radius: f64, candidates: &[u32], cpos: &[V], cmass: &[f64]) {
         let lim = radius * radius;
         // Branch-free: each candidate is written to the next free slot, which advances only if
-        // it is kept. About a third are, in no pattern a branch predictor can learn.
+        // it is kept; which are kept follows no pattern a branch predictor learns (the share
+        // was not counted).
         let n = candidates.len();
         self.idx.resize(n, 0);
         self.r2.resize(n, 0.0);

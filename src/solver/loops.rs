@@ -284,19 +284,25 @@ fn sphere<V: Point>(
     })
 }
 
-/// The positions and `value`s of `candidates`, in their order, into `cpos` and `cval`.
+/// The positions and `value(j)`s of `candidates`, in their order, into `cpos` and `cval`.
 #[inline]
-fn gather_beside<V: Point>(candidates: &[u32], pos: &[V], value: &[f64], cpos: &mut Vec<V>, cval: &mut Vec<f64>) {
+fn gather_beside<V: Point>(
+    candidates: &[u32],
+    pos: &[V],
+    value: impl Fn(usize) -> f64,
+    cpos: &mut Vec<V>,
+    cval: &mut Vec<f64>,
+) {
     cpos.clear();
     cval.clear();
     cpos.extend(candidates.iter().map(|&j| pos[j as usize]));
-    cval.extend(candidates.iter().map(|&j| value[j as usize]));
+    cval.extend(candidates.iter().map(|&j| value(j as usize)));
 }
 
 /// The places k of the candidates that form a pair with a particle at `p` of squared support
 /// `s2` (|p - cpos[k]|^2 below `s2` or below the candidate's own `cs2[k]`), ascending, into
-/// `hits`. Branch-free, as [`smoothing::Near::fill_from`]: a third to a half of a group's
-/// candidates pass, in no pattern a branch predictor learns.
+/// `hits`. Branch-free, as [`smoothing::Near::fill_from`]: which of a group's candidates pass
+/// follows no pattern a branch predictor learns.
 #[inline]
 fn pairs_within<V: Point>(p: V, s2: f64, cpos: &[V], cs2: &[f64], hits: &mut Vec<u32>) {
     hits.resize(cpos.len(), 0);
@@ -372,7 +378,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         return;
                     };
                     search.gather(&mut b.scratch, &center, half + r_max, &mut b.candidates);
-                    gather_beside(&b.candidates, pos, mass, &mut b.cpos, &mut b.cval);
+                    gather_beside(&b.candidates, pos, |j| mass[j], &mut b.cpos, &mut b.cval);
                     for (k, i) in g.clone().enumerate() {
                         if !work.is_active(i) {
                             continue;
@@ -472,7 +478,6 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let nbr: Vec<S::ForceNbr> =
             parts.par_iter().zip(self.extra.par_iter()).map(|(p, x)| scheme.force_nbr(p, x)).collect();
         let support: Vec<f64> = parts.par_iter().map(|p| K::<V, S>::SUPPORT * p.h).collect();
-        let support2: Vec<f64> = support.par_iter().map(|s| s * s).collect();
         search.refresh_supports(&support);
         let search = &*search;
         let limiter = work.limiter.as_ref();
@@ -495,7 +500,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         return;
                     };
                     search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
-                    gather_beside(&b.candidates, pos, &support2, &mut b.cpos, &mut b.cval);
+                    gather_beside(&b.candidates, pos, |j| support[j] * support[j], &mut b.cpos, &mut b.cval);
                     for (k, i) in g.clone().enumerate() {
                         if !work.is_active(i) {
                             continue;
@@ -503,7 +508,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         let me = &nbr[i];
                         let mut s = scheme.begin_force(me);
                         let ri = pos[i];
-                        let s2i = support2[i];
+                        let s2i = support[i] * support[i];
                         let bin_i = limiter.map_or(0, |l| l.bins[i]);
                         let mut fastest = bin_i;
                         let before = slot.as_deref().map_or(0, |r| r.idx.len());
@@ -521,8 +526,8 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                                 fastest = fastest.min(bin_j);
                                 let allowed = bin_i + LIMIT_BINS;
                                 if !work.is_active(j) {
-                                    // a load first: most are touched already, and a store would
-                                    // take the cache line from the other threads
+                                    // a load first: once one active neighbour has set it, the others
+                                    // need not write (a store takes the line from the other thread)
                                     if !l.touched[j].load(Ordering::Relaxed) {
                                         l.touched[j].store(true, Ordering::Relaxed);
                                     }
@@ -550,7 +555,6 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     }
                 },
             );
-        drop(support2);
         self.last = work.reuse_search.then_some(ForceView { pos: kept_pos, nbr, support, recorded: record });
     }
 }
@@ -759,11 +763,8 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                     return; // no member: nothing to write
                 };
                 search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
-                // the squared supports are the force pass's bits (the same product)
-                b.cpos.clear();
-                b.cval.clear();
-                b.cpos.extend(b.candidates.iter().map(|&y| pos[y as usize]));
-                b.cval.extend(b.candidates.iter().map(|&y| support[y as usize] * support[y as usize]));
+                // the squared supports as the force pass squares them (the same bits)
+                gather_beside(&b.candidates, pos, |y| support[y] * support[y], &mut b.cpos, &mut b.cval);
                 let mut slot = 0usize;
                 for x in g.clone() {
                     if !member(x) {
