@@ -10,6 +10,7 @@ use std::ops::Range;
 
 use rayon::prelude::*;
 
+use crate::domain::Domain;
 use crate::kernel::{Kernel, Scale};
 use crate::neighbours::groups::split_groups;
 use crate::neighbours::search::Search;
@@ -37,6 +38,19 @@ pub fn target(hfact: f64, m: f64, rho: f64, dim: usize) -> f64 {
 /// the particles inside its support, sorted by index): rho, d rho / dh and the count.
 #[inline]
 pub fn density_sum<V: Vector, K: Kernel>(i: usize, h: f64, pos: &[V], mass: &[f64], neighbours: &[u32]) -> DensitySum {
+    density_sum_in::<V, K>(&Domain::Free, i, h, pos, mass, neighbours)
+}
+
+/// [`density_sum`] in `domain` (the minimum-image separations of a periodic box).
+#[inline]
+pub fn density_sum_in<V: Vector, K: Kernel>(
+    domain: &Domain<V>,
+    i: usize,
+    h: f64,
+    pos: &[V],
+    mass: &[f64],
+    neighbours: &[u32],
+) -> DensitySum {
     let d = V::DIM;
     let pi = pos[i];
     let support2 = (K::SUPPORT * h) * (K::SUPPORT * h);
@@ -44,7 +58,7 @@ pub fn density_sum<V: Vector, K: Kernel>(i: usize, h: f64, pos: &[V], mass: &[f6
     let mut s = DensitySum::default();
     for &j in neighbours {
         let j = j as usize;
-        let r2 = (pi - pos[j]).norm2();
+        let r2 = domain.delta(pi, pos[j]).norm2();
         if r2 >= support2 {
             continue;
         }
@@ -72,16 +86,25 @@ pub struct Near {
 
 impl Near {
     /// Keeps the `candidates` (sorted) within `radius` of particle i: the exact gather test
-    /// |r_j - r_i|^2 < radius^2 every search shares (as [`within`]).
+    /// |r_j - r_i|^2 < radius^2 every search shares (as [`within`]), with the minimum-image
+    /// separation in a periodic `domain`.
     #[inline]
-    pub fn fill<V: Vector>(&mut self, i: usize, radius: f64, pos: &[V], mass: &[f64], candidates: &[u32]) {
+    pub fn fill<V: Vector>(
+        &mut self,
+        domain: &Domain<V>,
+        i: usize,
+        radius: f64,
+        pos: &[V],
+        mass: &[f64],
+        candidates: &[u32],
+    ) {
         let p = pos[i];
         let lim = radius * radius;
         self.idx.clear();
         self.r2.clear();
         self.m.clear();
         for &j in candidates {
-            let r2 = (p - pos[j as usize]).norm2();
+            let r2 = domain.delta(p, pos[j as usize]).norm2();
             if r2 < lim {
                 self.idx.push(j);
                 self.r2.push(r2);
@@ -152,6 +175,7 @@ impl Near {
 /// superset with the exact test (the per-particle queries took 7% of a 56^3 sedov-3d run).
 pub fn initial<V: Point, K: Kernel>(
     method: NeighbourMethod,
+    domain: &Domain<V>,
     pos: &[V],
     mass: &[f64],
     h: &mut [f64],
@@ -163,17 +187,22 @@ pub fn initial<V: Point, K: Kernel>(
     // the positions stay: one index serves every iteration (each query's candidates are a
     // sorted superset, and density_sum applies the same exact test r < SUPPORT h as a gather)
     let radius: Vec<f64> = h.iter().map(|h| K::SUPPORT * h).collect();
-    let search = Search::build(method, pos, &radius);
+    let search = Search::build(method, pos, &radius).with_domain(*domain);
     for _ in 0..INITIAL_H_ITERATIONS {
         let hs = &*h;
         split_groups(&mut sums, groups).into_par_iter().zip(groups.par_iter()).for_each_init(
             || (search.scratch(), Vec::new()),
             |(scratch, out), (gs, g)| {
-                let (center, half) = Bounds::of(&pos[g.clone()]).sphere();
+                // a group straddling a face counts its members as their copies nearest the first
+                let mut bounds = Bounds::default();
+                for p in &pos[g.clone()] {
+                    bounds.add(domain.near(*p, pos[g.start]));
+                }
+                let (center, half) = bounds.sphere();
                 let reach = g.clone().map(|i| K::SUPPORT * hs[i]).fold(0.0, f64::max);
                 search.gather(scratch, &center, half + reach, out);
                 for (s, i) in gs.iter_mut().zip(g.clone()) {
-                    *s = density_sum::<V, K>(i, hs[i], pos, mass, out);
+                    *s = density_sum_in::<V, K>(domain, i, hs[i], pos, mass, out);
                 }
             },
         );
@@ -232,7 +261,7 @@ pub fn solve_h<V: Vector, K: Kernel>(
     candidates: &[u32],
 ) -> (f64, HOutcome) {
     let mut near = Near::default();
-    near.fill(i, f64::INFINITY, pos, mass, candidates);
+    near.fill(&Domain::Free, i, f64::INFINITY, pos, mass, candidates);
     solve_near::<K>(h_start, h_limit, hfact, tolerance, mass[i], V::DIM, &near)
 }
 

@@ -44,6 +44,9 @@ pub trait Vector:
     fn to3(self) -> [f64; 3];
     /// The angular momentum r x v as a 3-vector (zero in 1D; only z in 2D).
     fn cross3(r: Self, v: Self) -> [f64; 3];
+    /// The vector of `f(self_k, a_k, b_k)` in each component k (e.g. a periodic wrap, with the
+    /// box's bounds in `a` and `b`).
+    fn zip_map3(self, a: Self, b: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self;
     /// Whether every component is finite.
     #[inline]
     fn is_finite_vec(self) -> bool {
@@ -118,6 +121,10 @@ impl Vector for V1 {
     fn cross3(_r: Self, _v: Self) -> [f64; 3] {
         [0.0; 3]
     }
+    #[inline]
+    fn zip_map3(self, a: Self, b: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self {
+        V1(f(self.0, a.0, b.0))
+    }
 }
 
 impl Vector for DVec2 {
@@ -142,6 +149,10 @@ impl Vector for DVec2 {
     #[inline]
     fn cross3(r: Self, v: Self) -> [f64; 3] {
         [0.0, 0.0, r.x * v.y - r.y * v.x]
+    }
+    #[inline]
+    fn zip_map3(self, a: Self, b: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self {
+        DVec2::new(f(self.x, a.x, b.x), f(self.y, a.y, b.y))
     }
 }
 
@@ -171,6 +182,10 @@ impl Vector for DVec3 {
     #[inline]
     fn cross3(r: Self, v: Self) -> [f64; 3] {
         r.cross(v).to_array()
+    }
+    #[inline]
+    fn zip_map3(self, a: Self, b: Self, f: impl Fn(f64, f64, f64) -> f64) -> Self {
+        DVec3::new(f(self.x, a.x, b.x), f(self.y, a.y, b.y), f(self.z, a.z, b.z))
     }
 }
 

@@ -5,6 +5,7 @@
 
 use std::ops::Range;
 
+use crate::domain::Domain;
 use crate::space::{Bounds, Vector};
 
 /// The octree leaves of particles with sorted Morton `keys` (`bits` bits a dimension in `dim`
@@ -109,6 +110,36 @@ pub fn split_groups<'a, T>(mut v: &'a mut [T], groups: &[Range<usize>]) -> Vec<&
         let (head, tail) = v.split_at_mut(g.len());
         out.push(head);
         v = tail;
+    }
+    out
+}
+
+/// In a periodic box, the fraction of the shortest edge beyond which a group's bounding radius
+/// (its members as their copies nearest the first) makes it search alone, one group a member:
+/// the loops gather a group's neighbours as their copies nearest its centre, right only while
+/// the radius plus a search reach (up to 1.25 supports, a support at most a quarter of the box)
+/// stays below half the box. Octree leaves of a lattice are far smaller; groups of consecutive
+/// indices (no Morton order) or leaves a long drift has spread are not.
+pub const PERIODIC_GROUP_FRACTION: f64 = 1.0 / 6.0;
+
+/// `groups` with every group wider than [`PERIODIC_GROUP_FRACTION`] of a periodic box split
+/// into one group a particle (free space: `groups` unchanged).
+pub fn split_wide<V: Vector>(domain: &Domain<V>, pos: &[V], groups: Vec<Range<usize>>) -> Vec<Range<usize>> {
+    if !domain.is_periodic() {
+        return groups;
+    }
+    let limit = PERIODIC_GROUP_FRACTION * domain.shortest();
+    let mut out = Vec::with_capacity(groups.len());
+    for g in groups {
+        let mut b = Bounds::default();
+        for p in &pos[g.clone()] {
+            b.add(domain.near(*p, pos[g.start]));
+        }
+        if g.len() > 1 && b.sphere().1 > limit {
+            out.extend(g.map(|i| i..i + 1));
+        } else {
+            out.push(g);
+        }
     }
     out
 }

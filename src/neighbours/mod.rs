@@ -20,6 +20,7 @@ pub mod search;
 
 use rayon::prelude::*;
 
+use crate::domain::Domain;
 use crate::space::Vector;
 
 use kdtree::KdPoint;
@@ -201,6 +202,45 @@ pub fn gather<V: Point>(method: NeighbourMethod, pos: &[V], radius: &[f64]) -> N
     }
 }
 
+/// [`gather`] in `domain`: in a periodic box, j is i's neighbour when their minimum-image
+/// separation is below radius_i; the rows come from one-particle queries of a [`search::Search`]
+/// (with its copies across the faces), so every method gives the same rows.
+pub fn gather_in<V: Point>(method: NeighbourMethod, domain: &Domain<V>, pos: &[V], radius: &[f64]) -> NeighbourList {
+    if !domain.is_periodic() {
+        return gather(method, pos, radius);
+    }
+    let search = search::Search::build(method, pos, radius).with_domain(*domain);
+    build_rows_with(
+        pos.len(),
+        || (search.scratch(), Vec::new()),
+        |(scratch, cand), i, out| {
+            search.gather(scratch, &pos[i], radius[i], cand);
+            let r2 = radius[i] * radius[i];
+            out.extend(cand.iter().copied().filter(|&j| domain.delta(pos[j as usize], pos[i]).norm2() < r2));
+        },
+    )
+}
+
+/// [`gather_subset`] in `domain` (see [`gather_in`]).
+pub fn gather_subset_in<V: Point>(domain: &Domain<V>, pos: &[V], subset: &[(usize, f64)]) -> Vec<Vec<u32>> {
+    if !domain.is_periodic() {
+        return gather_subset(pos, subset);
+    }
+    let support = vec![0.0; pos.len()];
+    let search = search::Search::build(NeighbourMethod::Kdtree, pos, &support).with_domain(*domain);
+    subset
+        .par_iter()
+        .map_init(
+            || (search.scratch(), Vec::new()),
+            |(scratch, cand), &(i, radius)| {
+                search.gather(scratch, &pos[i], radius, cand);
+                let r2 = radius * radius;
+                cand.iter().copied().filter(|&j| domain.delta(pos[j as usize], pos[i]).norm2() < r2).collect()
+            },
+        )
+        .collect()
+}
+
 /// Gather rows for a few particles only (`subset`, with their own radii), by kd-tree: used to
 /// retry the smoothing-length solve of the particles whose first search was too small.
 pub fn gather_subset<V: Point>(pos: &[V], subset: &[(usize, f64)]) -> Vec<Vec<u32>> {
@@ -312,6 +352,37 @@ mod tests {
     #[test]
     fn searches_agree_3d() {
         agree::<DVec3>();
+    }
+
+    fn agree_periodic<V: Point>() {
+        use crate::domain::PeriodicBox;
+        let domain = Domain::Periodic(PeriodicBox::new(V::from_slice(&[-1.0; 3]), V::from_slice(&[1.0; 3])));
+        let (pos, rad) = random_set::<V>(500, 9, false, true);
+        let want = build_rows(pos.len(), |i, out| {
+            for j in 0..pos.len() {
+                if domain.delta(pos[j], pos[i]).norm2() < rad[i] * rad[i] {
+                    out.push(j as u32);
+                }
+            }
+        });
+        let free = gather(NeighbourMethod::Brute, &pos, &rad);
+        assert!(want.total() > free.total(), "pairs across the faces");
+        for m in [NeighbourMethod::Kdtree, NeighbourMethod::Cells, NeighbourMethod::Brute] {
+            assert_eq!(gather_in(m, &domain, &pos, &rad), want, "{m:?}, dim {}", V::DIM);
+        }
+        let subset: Vec<(usize, f64)> = (0..pos.len()).step_by(13).map(|i| (i, 2.0 * rad[i])).collect();
+        for (&(i, r), row) in subset.iter().zip(gather_subset_in(&domain, &pos, &subset)) {
+            let w: Vec<u32> =
+                (0..pos.len() as u32).filter(|&j| domain.delta(pos[j as usize], pos[i]).norm2() < r * r).collect();
+            assert_eq!(row, w, "subset row {i}");
+        }
+    }
+
+    #[test]
+    fn periodic_searches_agree() {
+        agree_periodic::<V1>();
+        agree_periodic::<DVec2>();
+        agree_periodic::<DVec3>();
     }
 
     #[test]

@@ -15,9 +15,15 @@
 //! query widens by [`Search::drift`], a bound on how far any particle has moved since the build,
 //! so a stale index still returns a superset (the exact test uses the current positions).
 //! Candidates come back sorted by index, so sums over them do not depend on the method.
+//!
+//! In a periodic box ([`Search::with_domain`]) each query also asks the copies of its sphere
+//! that reach across the faces ([`Domain::images`]), and the candidates are deduplicated; the
+//! exact tests then use the minimum image. The drift bound is then a bound on the minimum-image
+//! distance moved, so a particle that wrapped across a face since the build is still found.
 
 use super::kdtree::KdPoint;
 use super::{NeighbourMethod, Point};
+use crate::domain::Domain;
 
 /// Support classes: a particle's class is floor(log2(s / s_min)), capped here.
 pub const MAX_CLASSES: usize = 8;
@@ -139,7 +145,7 @@ pub struct Scratch<V: Point> {
     sort: Vec<u32>,
 }
 
-/// Sorts distinct indices ascending: an LSD radix sort on 8-bit digits of `x - min` (as many
+/// Sorts indices ascending (duplicates kept: a periodic box's queries can find one twice): an LSD radix sort on 8-bit digits of `x - min` (as many
 /// passes as the spread of the values needs: two for 65,536 particles, three for 16 million),
 /// with `tmp` as its buffer; short lists go to the comparison sort. The candidate lists of a
 /// group (hundreds of indices) sort several times faster so than by `sort_unstable`, which
@@ -178,6 +184,7 @@ pub struct Search<V: Point> {
     classes: Vec<Class<V>>,
     class_of: Vec<u8>,
     drift: f64,
+    domain: Domain<V>,
 }
 
 impl<V: Point> Search<V> {
@@ -215,7 +222,14 @@ impl<V: Point> Search<V> {
                 Class { members, pos: cpos, smax, index }
             })
             .collect();
-        Search { classes, class_of, drift: 0.0 }
+        Search { classes, class_of, drift: 0.0, domain: Domain::Free }
+    }
+
+    /// The same index serving queries in `domain` (built positions inside it): in a periodic
+    /// box every query also asks the copies of its sphere across the faces.
+    pub fn with_domain(mut self, domain: Domain<V>) -> Self {
+        self.domain = domain;
+        self
     }
 
     /// Number of particles indexed.
@@ -251,6 +265,12 @@ impl<V: Point> Search<V> {
         }
     }
 
+    /// The largest support of any class (length): the widest reach of a pair query beyond a
+    /// group's own supports.
+    pub fn largest_support(&self) -> f64 {
+        self.classes.iter().map(|c| c.smax).fold(0.0, f64::max)
+    }
+
     /// Fresh query state for one thread.
     pub fn scratch(&self) -> Scratch<V> {
         Scratch {
@@ -269,8 +289,19 @@ impl<V: Point> Search<V> {
     /// Every particle of class `k` whose build position is within `r` (+ the drift bound) of
     /// `center`, appended to `out` (unsorted).
     fn class_within(&self, k: usize, scratch: &mut Scratch<V>, center: &V, r: f64, out: &mut Vec<u32>) {
-        let c = &self.classes[k];
         let r = r + self.drift;
+        if !self.domain.is_periodic() {
+            return self.class_near(k, scratch, center, r, out);
+        }
+        if let Index::All = self.classes[k].index {
+            return out.extend_from_slice(&self.classes[k].members);
+        }
+        self.domain.images(*center, r * (1.0 + 1e-9), |c| self.class_near(k, scratch, &c, r, out));
+    }
+
+    /// [`Search::class_within`] about one centre, the drift already in `r`.
+    fn class_near(&self, k: usize, scratch: &mut Scratch<V>, center: &V, r: f64, out: &mut Vec<u32>) {
+        let c = &self.classes[k];
         // the index's own distance may round differently from ours: query a hair wider
         let r2 = r * r * (1.0 + 1e-9);
         match &c.index {
@@ -298,7 +329,17 @@ impl<V: Point> Search<V> {
         for k in 0..self.classes.len() {
             self.class_within(k, scratch, center, r, out);
         }
+        self.finish(scratch, out);
+    }
+
+    /// Sorts the candidates (the radix sort keeps duplicates) and, in a periodic box, drops
+    /// those found from two copies of the query sphere.
+    #[inline]
+    fn finish(&self, scratch: &mut Scratch<V>, out: &mut Vec<u32>) {
         sort_indices(out, &mut scratch.sort);
+        if self.domain.is_periodic() {
+            out.dedup();
+        }
     }
 
     /// Pair candidates of a group of bounding-sphere radius `half` about `center` whose largest
@@ -310,7 +351,7 @@ impl<V: Point> Search<V> {
             let r = half + s_group.max(self.classes[k].smax);
             self.class_within(k, scratch, center, r, out);
         }
-        sort_indices(out, &mut scratch.sort);
+        self.finish(scratch, out);
     }
 }
 
@@ -382,6 +423,15 @@ mod tests {
             sort_indices(&mut v, &mut tmp);
             assert_eq!(v, want, "{len} values below {spread}");
         }
+        // duplicates (the candidates of a periodic box's overlapping copies) stay, in order
+        for (len, spread) in [(40usize, 20u32), (300, 100), (600, 1 << 17)] {
+            let mut v: Vec<u32> = (0..len).map(|_| 3 + rng.random_range(0..spread)).collect();
+            v.extend_from_within(..len / 3);
+            let mut want = v.clone();
+            want.sort_unstable();
+            sort_indices(&mut v, &mut tmp);
+            assert_eq!(v, want, "{len} values with duplicates below {spread}");
+        }
     }
 
     #[test]
@@ -392,6 +442,51 @@ mod tests {
     #[test]
     fn candidates_cover_every_pair_3d() {
         covers::<DVec3>();
+    }
+
+    #[test]
+    fn in_a_periodic_box_the_candidates_cover_every_minimum_image_pair() {
+        use crate::domain::PeriodicBox;
+        let (pos, s) = set::<DVec3>(600, 11);
+        // the set spans [-1, 1): a box with the halo touching every face
+        let domain = Domain::Periodic(PeriodicBox::new(DVec3::splat(-1.0), DVec3::splat(1.0)));
+        let s: Vec<f64> = s.iter().map(|x| x.min(0.9)).collect();
+        for method in [NeighbourMethod::Kdtree, NeighbourMethod::Cells, NeighbourMethod::Brute] {
+            let search = Search::build(method, &pos, &s).with_domain(domain);
+            let mut scratch = search.scratch();
+            let mut out = Vec::new();
+            let mut across = 0;
+            for i in (0..pos.len()).step_by(7) {
+                search.pairs(&mut scratch, &pos[i], 0.0, s[i], &mut out);
+                assert!(out.windows(2).all(|w| w[0] < w[1]), "sorted, no duplicates");
+                for j in 0..pos.len() {
+                    let d2 = domain.delta(pos[i], pos[j]).norm2();
+                    if d2 < s[i] * s[i] || d2 < s[j] * s[j] {
+                        assert!(out.binary_search(&(j as u32)).is_ok(), "{method:?}: pair ({i}, {j}) missed");
+                        across += usize::from((pos[i] - pos[j]).norm2() != d2);
+                    }
+                }
+            }
+            assert!(across > 50, "pairs across the faces: {across}");
+        }
+        // a stale index: every particle moved by up to 0.05 and wrapped
+        let moved: Vec<DVec3> = pos
+            .iter()
+            .enumerate()
+            .map(|(i, p)| domain.wrap(*p + DVec3::splat(0.05 / 3f64.sqrt() * (i % 2) as f64)))
+            .collect();
+        let mut search = Search::build(NeighbourMethod::Kdtree, &pos, &s).with_domain(domain);
+        search.add_drift(0.05);
+        let mut scratch = search.scratch();
+        let mut out = Vec::new();
+        for i in (0..moved.len()).step_by(5) {
+            search.gather(&mut scratch, &moved[i], s[i], &mut out);
+            for j in 0..moved.len() {
+                if domain.delta(moved[i], moved[j]).norm2() < s[i] * s[i] {
+                    assert!(out.binary_search(&(j as u32)).is_ok(), "wrapped pair ({i}, {j}) missed");
+                }
+            }
+        }
     }
 
     #[test]

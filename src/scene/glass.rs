@@ -168,6 +168,7 @@ fn relaxation_scene(dim: usize, n: [usize; 3], seed: u64) -> Scene {
         blast: None,
         exact: None,
         units: None,
+        boundary: super::Boundary::Free,
     }
 }
 

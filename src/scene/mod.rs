@@ -49,7 +49,39 @@ pub struct Scene {
     /// dimensionless simulation units.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub units: Option<Units>,
+    /// What lies beyond the particles (`[boundary]`): free space (the default, not written) or
+    /// a periodic box.
+    #[serde(default, skip_serializing_if = "Boundary::is_free")]
+    pub boundary: Boundary,
 }
+
+/// The boundary of a scene (`[boundary] kind = "free" | "periodic"`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Boundary {
+    /// Vacuum all round (every scene without a `[boundary]`).
+    #[default]
+    Free,
+    /// A periodic box [lo, hi) in every axis: a particle leaving through one face comes back
+    /// through the opposite one, and neighbours are found across the faces.
+    Periodic {
+        /// Lower corner (dim components); with `hi` left out, the regions' bounding box.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        lo: Vec<f64>,
+        /// Upper corner (dim components).
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        hi: Vec<f64>,
+    },
+}
+
+impl Boundary {
+    /// Whether this is free space.
+    pub fn is_free(&self) -> bool {
+        matches!(self, Boundary::Free)
+    }
+}
+
+pub use crate::domain::PERIODIC_MIN_SUPPORTS;
 
 /// A point blast: `energy` added as internal energy to the particles around `center`, weighted
 /// by the kernel W(|r - center|, width h_c) with h_c the h of the particle nearest the centre.
@@ -370,6 +402,82 @@ impl Scene {
         }
         check(self.estimated_particles() >= 0.5, "region", || {
             "layouts give no particles (spacing larger than the shapes?)".to_string()
+        })?;
+        self.check_boundary().map_err(|e| e.within("boundary"))
+    }
+
+    /// The periodic box (lower and upper corners, dim components each), if the boundary is
+    /// periodic: the one given, or the regions' bounding box.
+    pub fn periodic_box(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        let Boundary::Periodic { lo, hi } = &self.boundary else { return None };
+        if !lo.is_empty() || !hi.is_empty() {
+            return Some((lo.clone(), hi.clone()));
+        }
+        let mut b = (vec![f64::INFINITY; self.dim], vec![f64::NEG_INFINITY; self.dim]);
+        for r in &self.regions {
+            let (a, z) = r.shape.bounds();
+            for k in 0..self.dim.min(a.len()).min(z.len()) {
+                b.0[k] = b.0[k].min(a[k]);
+                b.1[k] = b.1[k].max(z[k]);
+            }
+        }
+        Some(b)
+    }
+
+    /// The domain of the run in dimension `V::DIM`: free space, or the periodic box.
+    pub fn domain<V: crate::space::Vector>(&self) -> crate::domain::Domain<V> {
+        match self.periodic_box() {
+            None => crate::domain::Domain::Free,
+            Some((lo, hi)) => {
+                crate::domain::Domain::Periodic(crate::domain::PeriodicBox::new(V::from_slice(&lo), V::from_slice(&hi)))
+            }
+        }
+    }
+
+    /// The checks of a periodic box: finite, hi > lo, every region (so every particle) and the
+    /// blast inside it, and at least [`PERIODIC_MIN_SUPPORTS`] initial supports wide.
+    fn check_boundary(&self) -> Checked {
+        let Some((lo, hi)) = self.periodic_box() else { return Ok(()) };
+        let Boundary::Periodic { lo: given_lo, hi: given_hi } = &self.boundary else { return Ok(()) };
+        check(given_lo.is_empty() == given_hi.is_empty(), "", || {
+            "needs both lo and hi (or neither: the regions' bounding box)".to_string()
+        })?;
+        check_vector("lo", &lo, self.dim)?;
+        check_vector("hi", &hi, self.dim)?;
+        check(lo.iter().zip(&hi).all(|(a, b)| b > a), "", || {
+            format!("must have hi > lo in every component (lo {lo:?}, hi {hi:?})")
+        })?;
+        for (k, r) in self.regions.iter().enumerate() {
+            let (a, z) = r.shape.bounds();
+            check(a.iter().zip(&lo).all(|(a, l)| a >= l) && z.iter().zip(&hi).all(|(z, h)| z <= h), "", || {
+                format!(
+                    "region[{k}] (bounds {a:?} to {z:?}) is not inside the periodic box {lo:?} to {hi:?}: every particle must start in it"
+                )
+            })?;
+        }
+        if let Some(b) = &self.blast {
+            check(b.center.iter().zip(&lo).zip(&hi).all(|((c, l), h)| c >= l && c < h), "", || {
+                format!("blast.center {:?} is not inside the periodic box {lo:?} to {hi:?}", b.center)
+            })?;
+        }
+        // the initial support: SUPPORT hfact (m / rho)^(1/d), m / rho the volume of a particle
+        let (support, _) = kernel_support(self.physics.kernel);
+        let widest = self
+            .regions
+            .iter()
+            .map(|r| {
+                let cell = match r.layout {
+                    Layout::Lattice { spacing } | Layout::Glass { spacing } => spacing,
+                    Layout::Random { count } => (r.shape.volume(self.dim) / count as f64).powf(1.0 / self.dim as f64),
+                };
+                support * self.hfact() * cell
+            })
+            .fold(0.0, f64::max);
+        let shortest = lo.iter().zip(&hi).map(|(a, b)| b - a).fold(f64::INFINITY, f64::min);
+        check(shortest >= PERIODIC_MIN_SUPPORTS * widest, "", || {
+            format!(
+                "is too small for its particles: its shortest edge {shortest:.4e} is less than {PERIODIC_MIN_SUPPORTS} kernel supports ({widest:.4e} each at the start): a group's search would meet two copies of one neighbour"
+            )
         })
     }
 }

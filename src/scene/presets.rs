@@ -150,6 +150,7 @@ fn scene(name: &str, dim: usize, t_end: f64, regions: Vec<Region>, exact: Option
         blast: None,
         exact,
         units: None,
+        boundary: super::Boundary::Free,
     }
 }
 

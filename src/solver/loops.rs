@@ -9,10 +9,11 @@
 
 use std::ops::Range;
 
-use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
+use crate::domain::Domain;
 use crate::frame::Column;
 use crate::kernel::{Kernel, Scale};
 use crate::neighbours::groups::{active_groups, split_groups};
@@ -64,11 +65,21 @@ pub(crate) trait Passes<V: Point>: Send {
     /// Restores the fields of `n` particles that [`Passes::save_extra`] encoded; no kept
     /// neighbour index survives.
     fn restore_extra(&mut self, bytes: &[u8], n: usize) -> crate::Result<()>;
+    /// In a periodic box: the widest search about a group's centre (its radius plus the
+    /// support or search radius asked) since the last call, which resets it (length; 0 in
+    /// free space, where nothing is recorded). The nearest copies are the right ones only
+    /// while it stays below half the box.
+    fn take_widest_reach(&self) -> f64;
 }
 
 /// A scheme and its per-particle fields, with the loops that run it.
 pub(crate) struct Runner<V: Point, S: Scheme<V>> {
     scheme: S,
+    /// Free space or a periodic box.
+    domain: Domain<V>,
+    /// The widest reach of a group's search in a periodic box (the bits of an f64 >= 0, whose
+    /// order is that of the values): see [`Passes::take_widest_reach`].
+    widest: AtomicU64,
     extra: Vec<S::Extra>,
     cache: Option<Cached<V>>,
     /// Individual stepping: what the last force pass saw, for the pair exchange that follows it.
@@ -107,14 +118,16 @@ struct ForceView<V, N> {
     recorded: bool,
 }
 
-/// Builds the [`Runner`] of whatever scheme it is handed.
-pub(crate) struct MakeRunner;
+/// Builds the [`Runner`] of whatever scheme it is handed, in `.0`, the domain.
+pub(crate) struct MakeRunner<V>(pub Domain<V>);
 
-impl<V: Point> SchemeVisitor<V> for MakeRunner {
+impl<V: Point> SchemeVisitor<V> for MakeRunner<V> {
     type Out = Box<dyn Passes<V>>;
     fn visit<S: Scheme<V>>(self, scheme: S) -> Box<dyn Passes<V>> {
         Box::new(Runner {
             scheme,
+            domain: self.0,
+            widest: AtomicU64::new(0),
             extra: Vec::new(),
             cache: None,
             last: None,
@@ -260,8 +273,11 @@ fn member_ranges(members: &[u32], groups: &[Range<usize>]) -> Vec<Range<usize>> 
 }
 
 /// The bounding sphere (centre, radius) of the active members of a group, and the largest of
-/// their `reach` values; `None` if none is active.
+/// their `reach` values; `None` if none is active. In a periodic box each member counts as its
+/// copy nearest the first member, so that a group straddling a face (a particle that wrapped
+/// since the last Morton sort) stays compact; the centre may then lie outside the box.
 fn sphere<V: Point>(
+    domain: &Domain<V>,
     pos: &[V],
     g: &Range<usize>,
     member: impl Fn(usize) -> bool,
@@ -269,24 +285,28 @@ fn sphere<V: Point>(
 ) -> Option<(V, f64, f64)> {
     let mut bounds = Bounds::default();
     let mut r_max = 0.0f64;
-    let mut any = false;
+    let mut anchor = None;
     for i in g.clone() {
         if !member(i) {
             continue;
         }
-        any = true;
-        bounds.add(pos[i]);
+        let a = *anchor.get_or_insert(pos[i]);
+        bounds.add(domain.near(pos[i], a));
         r_max = r_max.max(reach(i));
     }
-    any.then(|| {
+    anchor.map(|_| {
         let (c, r) = bounds.sphere();
         (c, r, r_max)
     })
 }
 
-/// The positions and `value(j)`s of `candidates`, in their order, into `cpos` and `cval`.
+/// The positions and `value(j)`s of `candidates`, in their order, into `cpos` and `cval`; in a
+/// periodic box each position is the candidate's copy nearest the group's `center` (so that
+/// the members' tests, against their own copies nearest it, are plain subtractions).
 #[inline]
 fn gather_beside<V: Point>(
+    domain: &Domain<V>,
+    center: V,
     candidates: &[u32],
     pos: &[V],
     value: impl Fn(usize) -> f64,
@@ -295,8 +315,20 @@ fn gather_beside<V: Point>(
 ) {
     cpos.clear();
     cval.clear();
-    cpos.extend(candidates.iter().map(|&j| pos[j as usize]));
+    match domain {
+        Domain::Free => cpos.extend(candidates.iter().map(|&j| pos[j as usize])),
+        Domain::Periodic(_) => cpos.extend(candidates.iter().map(|&j| domain.near(pos[j as usize], center))),
+    }
     cval.extend(candidates.iter().map(|&j| value(j as usize)));
+}
+
+/// Notes a group's search of `reach` about its centre in `widest` (a periodic box only; see
+/// [`Passes::take_widest_reach`]).
+#[inline]
+fn note_reach<V: Point>(domain: &Domain<V>, widest: &AtomicU64, reach: f64) {
+    if domain.is_periodic() {
+        widest.fetch_max(reach.to_bits(), Ordering::Relaxed);
+    }
 }
 
 /// The places k of the candidates that form a pair with a particle at `p` of squared support
@@ -367,6 +399,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let nbr: Vec<S::DensityNbr> =
             parts.par_iter().zip(self.extra.par_iter()).map(|(p, x)| scheme.density_nbr(p, x)).collect();
         let d = V::DIM;
+        let (domain, widest) = (&self.domain, &self.widest);
         split_groups(parts, work.groups)
             .into_par_iter()
             .zip(split_groups(&mut self.extra, work.groups))
@@ -374,17 +407,19 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
             .for_each_init(
                 || Buffers::new(search),
                 |b, ((gp, gx), g)| {
-                    let Some((center, half, r_max)) = sphere(pos, g, |i| work.is_active(i), |i| reach[i]) else {
+                    let Some((center, half, r_max)) = sphere(domain, pos, g, |i| work.is_active(i), |i| reach[i])
+                    else {
                         return;
                     };
+                    note_reach(domain, widest, half + r_max);
                     search.gather(&mut b.scratch, &center, half + r_max, &mut b.candidates);
-                    gather_beside(&b.candidates, pos, |j| mass[j], &mut b.cpos, &mut b.cval);
+                    gather_beside(domain, center, &b.candidates, pos, |j| mass[j], &mut b.cpos, &mut b.cval);
                     for (k, i) in g.clone().enumerate() {
                         if !work.is_active(i) {
                             continue;
                         }
                         let p = &mut gp[k];
-                        b.near.fill_from(pos[i], reach[i], &b.candidates, &b.cpos, &b.cval);
+                        b.near.fill_from(domain.near(pos[i], center), reach[i], &b.candidates, &b.cpos, &b.cval);
                         let mut in_spare = false;
                         if let Smoothing::NewtonRaphson { tolerance } = smoothing {
                             let Buffers { scratch, wide, near, spare, .. } = b;
@@ -396,8 +431,9 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                                 d,
                                 near,
                                 |r, out| {
+                                    note_reach(domain, widest, r);
                                     search.gather(scratch, &pos[i], r, wide);
-                                    out.fill(i, r, pos, mass, wide);
+                                    out.fill(domain, i, r, pos, mass, wide);
                                 },
                                 spare,
                             );
@@ -454,14 +490,20 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let n = pos.len();
         let active = work.active.map_or(n, |a| a.iter().filter(|&&x| x).count());
         let kept = self.cache.take().filter(|_| work.reuse_search).and_then(|mut c| {
-            let d2 = pos.par_iter().zip(c.built.par_iter()).map(|(a, b)| (*a - *b).norm2()).reduce(|| 0.0, f64::max);
+            let domain = &self.domain;
+            let d2 = pos
+                .par_iter()
+                .zip(c.built.par_iter())
+                .map(|(a, b)| domain.delta(*a, *b).norm2())
+                .reduce(|| 0.0, f64::max);
             let drift = d2.sqrt();
             c.search.set_drift(drift);
             (drift <= REBUILD_DRIFT * c.support_min && c.served + active <= REBUILD_SERVED * n).then_some(c)
         });
         let mut c = kept.unwrap_or_else(|| {
             let support_min = reach.iter().copied().fold(f64::INFINITY, f64::min);
-            Cached { search: Search::build(method, pos, reach), built: pos.to_vec(), support_min, served: 0 }
+            let search = Search::build(method, pos, reach).with_domain(self.domain);
+            Cached { search, built: pos.to_vec(), support_min, served: 0 }
         });
         c.served += active;
         c
@@ -480,6 +522,8 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let support: Vec<f64> = parts.par_iter().map(|p| K::<V, S>::SUPPORT * p.h).collect();
         search.refresh_supports(&support);
         let search = &*search;
+        let (domain, widest) = (&self.domain, &self.widest);
+        let class_smax = search.largest_support();
         let limiter = work.limiter.as_ref();
         let n = parts.len();
         let active = work.active.map_or(n, |a| a.iter().filter(|&&x| x).count());
@@ -496,18 +540,28 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     slot.lens.clear();
                     slot.idx.clear();
                     let mut slot = record.then_some(slot);
-                    let Some((center, half, s_max)) = sphere(pos, g, |i| work.is_active(i), |i| support[i]) else {
+                    let Some((center, half, s_max)) = sphere(domain, pos, g, |i| work.is_active(i), |i| support[i])
+                    else {
                         return;
                     };
+                    note_reach(domain, widest, half + s_max.max(class_smax));
                     search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
-                    gather_beside(&b.candidates, pos, |j| support[j] * support[j], &mut b.cpos, &mut b.cval);
+                    gather_beside(
+                        domain,
+                        center,
+                        &b.candidates,
+                        pos,
+                        |j| support[j] * support[j],
+                        &mut b.cpos,
+                        &mut b.cval,
+                    );
                     for (k, i) in g.clone().enumerate() {
                         if !work.is_active(i) {
                             continue;
                         }
                         let me = &nbr[i];
                         let mut s = scheme.begin_force(me);
-                        let ri = pos[i];
+                        let ri = domain.near(pos[i], center);
                         let s2i = support[i] * support[i];
                         let bin_i = limiter.map_or(0, |l| l.bins[i]);
                         let mut fastest = bin_i;
@@ -581,7 +635,8 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         let pos: Vec<V> = parts.iter().map(|p| p.pos).collect();
         let mass: Vec<f64> = parts.iter().map(|p| p.mass).collect();
         let mut h: Vec<f64> = parts.iter().map(|p| p.h).collect();
-        let sums = smoothing::initial::<V, S::Kernel>(method, &pos, &mass, &mut h, self.scheme.hfact(), groups);
+        let sums =
+            smoothing::initial::<V, S::Kernel>(method, &self.domain, &pos, &mass, &mut h, self.scheme.hfact(), groups);
         for ((p, h), s) in parts.iter_mut().zip(h).zip(sums) {
             p.h = h;
             p.rho = s.rho;
@@ -592,6 +647,10 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
     fn evaluate(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, work: &Work<'_>) {
         // the last pass's view served its exchange: free it before this pass allocates its own
         self.last = None;
+        // every drift ends here before its positions are used: bring them back into the box
+        if let Domain::Periodic(b) = &self.domain {
+            parts.par_iter_mut().for_each(|p| p.pos = b.wrap(p.pos));
+        }
         let reach = self.reach(parts);
         let pos: Vec<V> = parts.par_iter().map(|p| p.pos).collect();
         let mass: Vec<f64> = parts.par_iter().map(|p| p.mass).collect();
@@ -661,6 +720,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         };
         let ForceView { pos, nbr, support, recorded } = view;
         let scheme = &self.scheme;
+        let (domain, widest) = (&self.domain, &self.widest);
         let PairClocks { active, touched, begin, end, now, tick } = *clocks;
         let member = |i: usize| active[i] || touched[i].load(Ordering::Relaxed);
         // the kicks of pair (x, y) on x, added to `e` (see `Exchange`)
@@ -671,7 +731,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
             if close == own_close && open == own_open {
                 return;
             }
-            let dx = pos[x] - pos[y];
+            let dx = domain.delta(pos[x], pos[y]);
             let r2 = dx.norm2();
             let mut s = scheme.begin_force(&nbr[x]);
             scheme.force_pair(&mut s, &nbr[x], &nbr[y], dx, r2);
@@ -755,27 +815,38 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
             return;
         }
         let search = &cache.search;
+        let class_smax = search.largest_support();
         let slots = member_ranges(members, work.groups);
         split_groups(out, &slots).into_par_iter().zip(work.groups.par_iter()).for_each_init(
             || Buffers::new(search),
             |b, (go, g)| {
-                let Some((center, half, s_max)) = sphere(pos, g, member, |i| support[i]) else {
+                let Some((center, half, s_max)) = sphere(domain, pos, g, member, |i| support[i]) else {
                     return; // no member: nothing to write
                 };
+                note_reach(domain, widest, half + s_max.max(class_smax));
                 search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
                 // the squared supports as the force pass squares them (the same bits)
-                gather_beside(&b.candidates, pos, |y| support[y] * support[y], &mut b.cpos, &mut b.cval);
+                gather_beside(
+                    domain,
+                    center,
+                    &b.candidates,
+                    pos,
+                    |y| support[y] * support[y],
+                    &mut b.cpos,
+                    &mut b.cval,
+                );
                 let mut slot = 0usize;
                 for x in g.clone() {
                     if !member(x) {
                         continue;
                     }
                     let mut e = Exchange::default();
-                    pairs_within(pos[x], support[x] * support[x], &b.cpos, &b.cval, &mut b.hits);
+                    let px = domain.near(pos[x], center);
+                    pairs_within(px, support[x] * support[x], &b.cpos, &b.cval, &mut b.hits);
                     for &k in &b.hits {
                         let k = k as usize;
                         let y = b.candidates[k] as usize;
-                        if y == x || !(active[x] || active[y]) || (pos[x] - b.cpos[k]).norm2() == 0.0 {
+                        if y == x || !(active[x] || active[y]) || (px - b.cpos[k]).norm2() == 0.0 {
                             continue;
                         }
                         kick(&mut e, x, y);
@@ -805,6 +876,10 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
 
     fn save_extra(&self) -> crate::Result<Vec<u8>> {
         crate::codec::encode(&self.extra)
+    }
+
+    fn take_widest_reach(&self) -> f64 {
+        f64::from_bits(self.widest.swap(0, Ordering::Relaxed))
     }
 
     fn restore_extra(&mut self, bytes: &[u8], n: usize) -> crate::Result<()> {

@@ -18,7 +18,7 @@ use crate::diagnostics;
 use crate::error::{Error, Result};
 use crate::frame::{self, Column, Diagnostics, Frame};
 use crate::kernel::{CubicSpline, KernelKind, WendlandC2, WendlandC4};
-use crate::neighbours::groups::{fixed_groups, leaf_groups};
+use crate::neighbours::groups::{fixed_groups, leaf_groups, split_wide};
 use crate::neighbours::{NeighbourMethod, Point};
 use crate::particles::{Particle, morton_bits, morton_sort, permute};
 use crate::physics::{Integrator, Smoothing, schemes};
@@ -113,11 +113,27 @@ pub fn restore(scene: &Scene, state: &State, opts: &RunOptions) -> Result<Box<dy
 fn passes<V: Point>(scene: &Scene) -> Box<dyn Passes<V>> {
     let ph = &scene.physics;
     let (spec, eos, hfact) = (&ph.scheme, ph.eos, ph.hfact());
+    let make = MakeRunner(scene.domain::<V>());
     match ph.kernel {
-        KernelKind::M4 => schemes::visit::<V, CubicSpline, _>(spec, eos, hfact, MakeRunner),
-        KernelKind::WendlandC2 => schemes::visit::<V, WendlandC2, _>(spec, eos, hfact, MakeRunner),
-        KernelKind::WendlandC4 => schemes::visit::<V, WendlandC4, _>(spec, eos, hfact, MakeRunner),
+        KernelKind::M4 => schemes::visit::<V, CubicSpline, _>(spec, eos, hfact, make),
+        KernelKind::WendlandC2 => schemes::visit::<V, WendlandC2, _>(spec, eos, hfact, make),
+        KernelKind::WendlandC4 => schemes::visit::<V, WendlandC4, _>(spec, eos, hfact, make),
     }
+}
+
+/// `groups` fit for the scene's domain: in a periodic box, too wide a group searches a member
+/// at a time ([`split_wide`]).
+fn in_domain<V: Point>(
+    scene: &Scene,
+    particles: &[Particle<V>],
+    groups: Vec<std::ops::Range<usize>>,
+) -> Vec<std::ops::Range<usize>> {
+    let domain = scene.domain::<V>();
+    if !domain.is_periodic() {
+        return groups;
+    }
+    let pos: Vec<V> = particles.iter().map(|p| p.pos).collect();
+    split_wide(&domain, &pos, groups)
 }
 
 /// The simulation of one scene in dimension `V::DIM`.
@@ -169,6 +185,7 @@ impl<V: Point> Simulation<V> {
         } else {
             fixed_groups(particles.len(), GROUP_SIZE)
         };
+        let groups = in_domain(scene, &particles, groups);
         passes.initialise(&mut particles, opts.neighbours, &groups);
         let mut sim = Simulation {
             scene: scene.clone(),
@@ -219,11 +236,12 @@ impl<V: Point> Simulation<V> {
     /// with h_c the h of the particle nearest the centre (Sedov initial condition).
     fn deposit_blast(&mut self, energy: f64, center: &V, width: f64) {
         let p = &mut self.particles;
-        let nearest =
-            (0..p.len()).min_by(|&a, &b| (p[a].pos - *center).norm2().total_cmp(&(p[b].pos - *center).norm2()));
+        let domain = self.scene.domain::<V>();
+        let r2 = |q: &Particle<V>| domain.delta(q.pos, *center).norm2();
+        let nearest = (0..p.len()).min_by(|&a, &b| r2(&p[a]).total_cmp(&r2(&p[b])));
         let Some(c) = nearest else { return };
         let hc = p[c].h * width;
-        let w: Vec<f64> = p.iter().map(|q| self.passes.kernel_w((q.pos - *center).norm2().sqrt(), hc)).collect();
+        let w: Vec<f64> = p.iter().map(|q| self.passes.kernel_w(r2(q).sqrt(), hc)).collect();
         let total: f64 = w.iter().sum();
         for (q, w) in p.iter_mut().zip(w) {
             if w > 0.0 {
@@ -280,7 +298,26 @@ impl<V: Point> Simulation<V> {
                 return Err(fail(p, "internal energy u", p.u));
             }
         }
-        Ok(())
+        self.check_periodic_reach()
+    }
+
+    /// In a periodic box, stops the run once a group's search reached half the box (its
+    /// nearest copies of a neighbour are then not the only ones within reach): the particle
+    /// with the largest h is named, since its support is what grew.
+    fn check_periodic_reach(&self) -> Result<()> {
+        let half = self.scene.domain::<V>().half_shortest();
+        let reach = self.passes.take_widest_reach();
+        if reach < half {
+            return Ok(());
+        }
+        let widest = self.particles.iter().max_by(|a, b| a.h.total_cmp(&b.h)).expect("a search was made");
+        Err(Error::Numerical {
+            step: self.step,
+            time: self.time,
+            particle: widest.id,
+            quantity: "smoothing length h (a search reached half the periodic box: make the box larger or the particles denser)",
+            value: widest.h,
+        })
     }
 
     /// Re-sorts the particles (and everything kept per particle) in Morton order.
@@ -289,7 +326,8 @@ impl<V: Point> Simulation<V> {
         permute(&mut self.particles, &perm);
         permute(&mut self.clocks, &perm);
         self.passes.permute(&perm);
-        self.groups = leaf_groups(&keys, V::DIM, morton_bits(V::DIM), GROUP_SIZE);
+        self.groups =
+            in_domain(&self.scene, &self.particles, leaf_groups(&keys, V::DIM, morton_bits(V::DIM), GROUP_SIZE));
         self.updates_since_sort = 0;
     }
 
