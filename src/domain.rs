@@ -17,7 +17,7 @@
 //! scene validation checks the initial lattice against [`PERIODIC_MIN_SUPPORTS`], and the loops
 //! record the widest reach they met, which the solver checks after every evaluation.
 
-use crate::space::Vector;
+use crate::space::{Bounds, Vector};
 
 /// A periodic box must be at least this many kernel supports wide in every axis (the scene's
 /// initial supports, and every support as the run goes on): a group's search (its radius, about
@@ -105,11 +105,49 @@ fn wrap1(x: f64, lo: f64, hi: f64) -> f64 {
     if y >= hi { lo } else { y }
 }
 
+/// The bounding box of a group's points taken as their copies nearest the first point added
+/// (free space: their plain box), so that a group straddling a face of a periodic box is one
+/// compact box and not one spanning the whole box. Grown a point at a time.
+#[derive(Clone, Copy, Debug)]
+pub struct NearBounds<'a, V> {
+    domain: &'a Domain<V>,
+    anchor: Option<V>,
+    bounds: Bounds<V>,
+}
+
+impl<V: Vector> NearBounds<'_, V> {
+    /// Adds `p` (as its copy nearest the first point added).
+    #[inline]
+    pub fn add(&mut self, p: V) {
+        let a = *self.anchor.get_or_insert(p);
+        self.bounds.add(self.domain.near(p, a));
+    }
+
+    /// The box, or `None` when no point was added.
+    pub fn get(&self) -> Option<Bounds<V>> {
+        self.anchor.map(|_| self.bounds)
+    }
+}
+
 impl<V: Vector> Domain<V> {
     /// Whether the domain is a periodic box.
     #[inline]
     pub fn is_periodic(&self) -> bool {
         matches!(self, Domain::Periodic(_))
+    }
+
+    /// An empty [`NearBounds`] in this domain.
+    pub fn bounds(&self) -> NearBounds<'_, V> {
+        NearBounds { domain: self, anchor: None, bounds: Bounds::default() }
+    }
+
+    /// The [`NearBounds`] of `points`.
+    pub fn bounds_of(&self, points: impl IntoIterator<Item = V>) -> NearBounds<'_, V> {
+        let mut b = self.bounds();
+        for p in points {
+            b.add(p);
+        }
+        b
     }
 
     /// The separation `a - b` of two positions in the domain: in a periodic box, its minimum
@@ -213,6 +251,19 @@ mod tests {
         let mut seen = Vec::new();
         d.images(a, 10.0, |c| seen.push(c));
         assert_eq!(seen, vec![a]);
+    }
+
+    #[test]
+    fn bounds_of_a_group_straddling_a_face_are_compact() {
+        let pts = [DVec2::new(0.45, 0.0), DVec2::new(-0.45, 0.1), DVec2::new(0.4, -0.1)];
+        assert!(unit_box().bounds().get().is_none(), "no point, no box");
+        let (c, r) = unit_box().bounds_of(pts).get().expect("three points").sphere();
+        // the copies nearest the first: x in [0.4, 0.55], y in [-0.1, 0.1]
+        assert!((c - DVec2::new(0.475, 0.0)).length() < 1e-12, "{c}");
+        assert!((r - (0.075f64.powi(2) + 0.01).sqrt()).abs() < 1e-9, "{r}");
+        // free space: the plain box, spanning 0.9 in x
+        let (c, r) = Domain::<DVec2>::Free.bounds_of(pts).get().expect("three points").sphere();
+        assert!((c - DVec2::new(0.0, 0.0)).length() < 1e-12 && r > 0.45, "{c} {r}");
     }
 
     #[test]

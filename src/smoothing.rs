@@ -16,7 +16,7 @@ use crate::neighbours::groups::split_groups;
 use crate::neighbours::search::Search;
 use crate::neighbours::{self, NeighbourList, NeighbourMethod, Point};
 use crate::physics::DensitySum;
-use crate::space::{Bounds, Vector};
+use crate::space::Vector;
 
 /// Iterations allowed for the initial smoothing lengths.
 const INITIAL_H_ITERATIONS: usize = 60;
@@ -194,10 +194,7 @@ pub fn initial<V: Point, K: Kernel>(
             || (search.scratch(), Vec::new()),
             |(scratch, out), (gs, g)| {
                 // a group straddling a face counts its members as their copies nearest the first
-                let mut bounds = Bounds::default();
-                for p in &pos[g.clone()] {
-                    bounds.add(domain.near(*p, pos[g.start]));
-                }
+                let Some(bounds) = domain.bounds_of(pos[g.clone()].iter().copied()).get() else { return };
                 let (center, half) = bounds.sphere();
                 let reach = g.clone().map(|i| K::SUPPORT * hs[i]).fold(0.0, f64::max);
                 search.gather(scratch, &center, half + reach, out);

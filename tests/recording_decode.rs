@@ -315,3 +315,44 @@ fn scenes_of_one_recording_share_the_frame_and_colour_range_after_a_refresh() {
     assert!(summary.has("/a/particles", "color_max"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_periodic_box_is_drawn_once_and_free_space_draws_none() {
+    let dir = scratch("boundary");
+    let path = dir.join("box.rrd");
+    let boxed = |preset: &str| {
+        let mut scene = blastwave::scene::presets::preset(preset).expect("preset");
+        scene.boundary = blastwave::scene::Boundary::Periodic { lo: Vec::new(), hi: Vec::new() };
+        scene.to_toml()
+    };
+    let scenes = [
+        ("box-1d", 1, boxed("sod-1d")),
+        ("box-2d", 2, boxed("sedov-2d")),
+        ("box-3d", 3, boxed("sedov-3d")),
+        ("free-3d", 3, blastwave::scene::presets::preset("sedov-3d").expect("preset").to_toml()),
+    ];
+    let layout = blueprint::compare(&scenes.each_ref().map(|(name, dim, _)| (*name, *dim)));
+    let recorder = Recorder::open(&Sink::Save(path.clone()), &layout).expect("recording test");
+    for (name, dim, toml) in &scenes {
+        let mut scene = recorder.scene(name, *dim, toml, RecordOptions::default(), None);
+        for step in 0..2 {
+            scene.log(&frame(*dim, 50, step, true)).expect("recording test");
+        }
+    }
+    recorder.close().expect("recording test");
+    let summary = summarize(&path).expect("recording test");
+    for (entity, component) in [
+        ("/box-1d/boundary", "LineStrips2D:strips"),
+        ("/box-2d/boundary", "LineStrips2D:strips"),
+        ("/box-3d/boundary", "LineStrips3D:strips"),
+        ("/box-3d/slice/boundary", "LineStrips2D:strips"),
+    ] {
+        assert!(summary.static_entities.contains(entity), "{entity} is static: {:?}", summary.static_entities);
+        assert!(summary.has(entity, component), "{entity}: {:?}", summary.entities.get(entity));
+        assert_eq!(summary.steps(entity), 0, "{entity} is logged once, statically");
+    }
+    for entity in ["/free-3d/boundary", "/free-3d/slice/boundary"] {
+        assert!(!summary.entities.contains_key(entity) && !summary.static_entities.contains(entity), "{entity}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

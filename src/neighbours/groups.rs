@@ -131,11 +131,8 @@ pub fn split_wide<V: Vector>(domain: &Domain<V>, pos: &[V], groups: Vec<Range<us
     let limit = PERIODIC_GROUP_FRACTION * domain.shortest();
     let mut out = Vec::with_capacity(groups.len());
     for g in groups {
-        let mut b = Bounds::default();
-        for p in &pos[g.clone()] {
-            b.add(domain.near(*p, pos[g.start]));
-        }
-        if g.len() > 1 && b.sphere().1 > limit {
+        let wide = domain.bounds_of(pos[g.clone()].iter().copied()).get().is_some_and(|b| b.sphere().1 > limit);
+        if g.len() > 1 && wide {
             out.extend(g.map(|i| i..i + 1));
         } else {
             out.push(g);

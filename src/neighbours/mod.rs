@@ -20,7 +20,6 @@ pub mod search;
 
 use rayon::prelude::*;
 
-use crate::domain::Domain;
 use crate::space::Vector;
 
 use kdtree::KdPoint;
@@ -202,45 +201,6 @@ pub fn gather<V: Point>(method: NeighbourMethod, pos: &[V], radius: &[f64]) -> N
     }
 }
 
-/// [`gather`] in `domain`: in a periodic box, j is i's neighbour when their minimum-image
-/// separation is below radius_i; the rows come from one-particle queries of a [`search::Search`]
-/// (with its copies across the faces), so every method gives the same rows.
-pub fn gather_in<V: Point>(method: NeighbourMethod, domain: &Domain<V>, pos: &[V], radius: &[f64]) -> NeighbourList {
-    if !domain.is_periodic() {
-        return gather(method, pos, radius);
-    }
-    let search = search::Search::build(method, pos, radius).with_domain(*domain);
-    build_rows_with(
-        pos.len(),
-        || (search.scratch(), Vec::new()),
-        |(scratch, cand), i, out| {
-            search.gather(scratch, &pos[i], radius[i], cand);
-            let r2 = radius[i] * radius[i];
-            out.extend(cand.iter().copied().filter(|&j| domain.delta(pos[j as usize], pos[i]).norm2() < r2));
-        },
-    )
-}
-
-/// [`gather_subset`] in `domain` (see [`gather_in`]).
-pub fn gather_subset_in<V: Point>(domain: &Domain<V>, pos: &[V], subset: &[(usize, f64)]) -> Vec<Vec<u32>> {
-    if !domain.is_periodic() {
-        return gather_subset(pos, subset);
-    }
-    let support = vec![0.0; pos.len()];
-    let search = search::Search::build(NeighbourMethod::Kdtree, pos, &support).with_domain(*domain);
-    subset
-        .par_iter()
-        .map_init(
-            || (search.scratch(), Vec::new()),
-            |(scratch, cand), &(i, radius)| {
-                search.gather(scratch, &pos[i], radius, cand);
-                let r2 = radius * radius;
-                cand.iter().copied().filter(|&j| domain.delta(pos[j as usize], pos[i]).norm2() < r2).collect()
-            },
-        )
-        .collect()
-}
-
 /// Gather rows for a few particles only (`subset`, with their own radii), by kd-tree: used to
 /// retry the smoothing-length solve of the particles whose first search was too small.
 pub fn gather_subset<V: Point>(pos: &[V], subset: &[(usize, f64)]) -> Vec<Vec<u32>> {
@@ -292,6 +252,7 @@ fn gather_kdtree<V: Point>(pos: &[V], radius: &[f64]) -> NeighbourList {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::domain::Domain;
     use crate::space::{DVec2, DVec3, V1};
     use rand::{Rng, SeedableRng};
     use rand_pcg::Pcg64;
@@ -352,6 +313,45 @@ mod tests {
     #[test]
     fn searches_agree_3d() {
         agree::<DVec3>();
+    }
+
+    /// The rows of [`gather`] in `domain`, by one-particle queries of a [`search::Search`] (with
+    /// its copies across the faces): in a periodic box, j is i's neighbour when their
+    /// minimum-image separation is below radius_i. Tested against brute force for every method.
+    fn gather_in<V: Point>(method: NeighbourMethod, domain: &Domain<V>, pos: &[V], radius: &[f64]) -> NeighbourList {
+        if !domain.is_periodic() {
+            return gather(method, pos, radius);
+        }
+        let search = search::Search::build(method, pos, radius).with_domain(*domain);
+        build_rows_with(
+            pos.len(),
+            || (search.scratch(), Vec::new()),
+            |(scratch, cand), i, out| {
+                search.gather(scratch, &pos[i], radius[i], cand);
+                let r2 = radius[i] * radius[i];
+                out.extend(cand.iter().copied().filter(|&j| domain.delta(pos[j as usize], pos[i]).norm2() < r2));
+            },
+        )
+    }
+
+    /// [`gather_subset`] in `domain` (see [`gather_in`]).
+    fn gather_subset_in<V: Point>(domain: &Domain<V>, pos: &[V], subset: &[(usize, f64)]) -> Vec<Vec<u32>> {
+        if !domain.is_periodic() {
+            return gather_subset(pos, subset);
+        }
+        let support = vec![0.0; pos.len()];
+        let search = search::Search::build(NeighbourMethod::Kdtree, pos, &support).with_domain(*domain);
+        subset
+            .par_iter()
+            .map_init(
+                || (search.scratch(), Vec::new()),
+                |(scratch, cand), &(i, radius)| {
+                    search.gather(scratch, &pos[i], radius, cand);
+                    let r2 = radius * radius;
+                    cand.iter().copied().filter(|&j| domain.delta(pos[j as usize], pos[i]).norm2() < r2).collect()
+                },
+            )
+            .collect()
     }
 
     fn agree_periodic<V: Point>() {

@@ -51,6 +51,8 @@ pub struct SceneSpec {
     pub individual: bool,
     /// True for an ellipsoidal exact solution (Dyson): the semi-axes are plotted.
     pub semi_axes: bool,
+    /// True in a periodic box: its outline (`boundary`) is drawn with the particles.
+    pub periodic: bool,
 }
 
 impl SceneSpec {
@@ -63,21 +65,33 @@ impl SceneSpec {
             blast: scene.blast.is_some(),
             individual: !scene.physics.stepping.is_global(),
             semi_axes: matches!(scene.exact, Some(crate::scene::ExactSpec::Dyson { .. })),
+            periodic: !scene.boundary.is_free(),
         }
     }
 
     /// A scene without an exact solution or a blast.
     pub fn plain(name: &str, dim: usize) -> Self {
-        Self { name: name.to_owned(), dim, has_profile: false, blast: false, individual: false, semi_axes: false }
+        Self {
+            name: name.to_owned(),
+            dim,
+            has_profile: false,
+            blast: false,
+            individual: false,
+            semi_axes: false,
+            periodic: false,
+        }
     }
 }
 
-/// The particle view of a scene: 2D for dimensions 1 and 2, 3D for 3, with the framing box (and
-/// in 2D the exact outline, where the scene has one).
-fn particle_view(scene: &str, dim: usize, title: String) -> ContainerLike {
-    let origin = root(scene);
+/// The particle view of a scene: 2D for dimensions 1 and 2, 3D for 3, with the framing box, the
+/// periodic box (where the scene has one) and in 2D the exact outline (where it has one).
+fn particle_view(spec: &SceneSpec, title: String) -> ContainerLike {
+    let origin = root(&spec.name);
     let mut contents = vec![format!("{origin}/particles"), format!("{origin}/view_extent")];
-    if dim >= 3 {
+    if spec.periodic {
+        contents.push(format!("{origin}/boundary"));
+    }
+    if spec.dim >= 3 {
         Spatial3DView::new(title).with_origin(origin).with_contents(contents).into()
     } else {
         contents.push(format!("{origin}/exact/**"));
@@ -88,19 +102,20 @@ fn particle_view(scene: &str, dim: usize, title: String) -> ContainerLike {
 /// The main picture of a scene: its particle view; for a 3D scene the z = 0 slice, with the 3D
 /// point cloud behind it in a tab (the cube's surface hides the interior), and for 2D and 3D
 /// scenes the density map beside it.
-fn pictures(scene: &str, dim: usize, title: &str) -> ContainerLike {
-    let origin = root(scene);
+fn pictures(spec: &SceneSpec) -> ContainerLike {
+    let (dim, title) = (spec.dim, spec.name.as_str());
+    let origin = root(title);
     let main: ContainerLike = if dim >= 3 {
         Tabs::new([
             Spatial2DView::new(format!("{title} slice z = 0"))
                 .with_origin(origin.clone())
                 .with_contents([format!("{origin}/slice/**"), format!("{origin}/exact/**")])
                 .into(),
-            particle_view(scene, dim, format!("{title} 3D")),
+            particle_view(spec, format!("{title} 3D")),
         ])
         .into()
     } else {
-        particle_view(scene, dim, format!("{title} particles"))
+        particle_view(spec, format!("{title} particles"))
     };
     if dim < 2 {
         return main;
@@ -191,14 +206,7 @@ fn with_panels(blueprint: Blueprint, timeline: &str) -> Blueprint {
 
 /// [`single_for`] a scene without a blast.
 pub fn single(name: &str, dim: usize, has_profile: bool) -> Blueprint {
-    single_for(&SceneSpec {
-        name: name.to_owned(),
-        dim,
-        has_profile,
-        blast: false,
-        individual: false,
-        semi_axes: false,
-    })
+    single_for(&SceneSpec { has_profile, ..SceneSpec::plain(name, dim) })
 }
 
 /// The layout of one scene: on the left its pictures (particles, or for 3D the z = 0 slice with
@@ -210,7 +218,7 @@ pub fn single(name: &str, dim: usize, has_profile: bool) -> Blueprint {
 pub fn single_for(spec: &SceneSpec) -> Blueprint {
     let name = spec.name.as_str();
     let scene = root(name);
-    let mut left = vec![pictures(name, spec.dim, name), legend(name)];
+    let mut left = vec![pictures(spec), legend(name)];
     let mut shares = vec![5.0, 0.9];
     if spec.has_profile {
         left.push(profiles(name));
@@ -273,9 +281,9 @@ pub fn compare(scenes: &[(&str, usize)]) -> Blueprint {
 /// the shock radius if a scene is a blast, the semi-axes if one is ellipsoidal, max density)
 /// overlaying every scene's series, one colour per scene.
 pub fn compare_for(scenes: &[SceneSpec]) -> Blueprint {
-    let columns = scenes.iter().map(|s| -> ContainerLike {
-        Vertical::new([pictures(&s.name, s.dim, &s.name), legend(&s.name)]).with_row_shares([5.0, 1.0]).into()
-    });
+    let columns = scenes
+        .iter()
+        .map(|s| -> ContainerLike { Vertical::new([pictures(s), legend(&s.name)]).with_row_shares([5.0, 1.0]).into() });
     let overlay = |rels: &[&str], title: &str| -> ContainerLike {
         TimeSeriesView::new(title)
             .with_origin("/")
@@ -609,6 +617,15 @@ mod tests {
         assert!(f.contains("/sedov-2d/stats/axes/**") && f.contains("/sedov-2d/stats/axes_exact/**"), "{f}");
         let g = canonical(&compare_for(&[ellipse, SceneSpec::plain("gas-ball-2d", 2)])).expect("blueprint test I/O");
         assert!(g.contains("/gas-ball-2d/exact/**") && g.contains("/sedov-2d/stats/axes/**"), "{g}");
+        assert!(!g.contains("/boundary"), "free space has no box: {g}");
+        // a periodic box is drawn in the particle view (3D: its z = 0 square is under slice/**)
+        for dim in [2, 3] {
+            let boxed = SceneSpec { periodic: true, ..SceneSpec::plain("box", dim) };
+            let h = canonical(&single_for(&boxed)).expect("blueprint test I/O");
+            assert!(h.contains("/box/boundary"), "dim {dim}: {h}");
+            let i = canonical(&compare_for(&[boxed, SceneSpec::plain("free", dim)])).expect("blueprint test I/O");
+            assert!(i.contains("/box/boundary") && !i.contains("/free/boundary"), "dim {dim}: {i}");
+        }
     }
 
     #[test]

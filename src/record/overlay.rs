@@ -8,7 +8,10 @@
 //! - `stats/shock_radius_measured`: the measured radii of a blast that names a data set
 //!   (trinity-3d: Taylor 1950), each logged once, at its own time on the `time` timeline and at
 //!   the first logged step that reaches it on the `step` timeline;
-//! - the units of a scene with `[units]` in the names of its series (`... dt [s]`).
+//! - the units of a scene with `[units]` in the names of its series (`... dt [s]`);
+//! - `boundary` (static): the periodic box of a scene that has one, over the particles: 1D its
+//!   two ends as bars, 2D its rectangle, 3D its 12 edges, with its z = 0 square at
+//!   `slice/boundary` for the slice view.
 //!
 //! The scene the logger is given as its `config` TOML says what applies (its units, its
 //! measured data); a config that does not parse as a scene draws none of these.
@@ -16,6 +19,7 @@
 use rerun::external::re_log_types::EntityPath;
 use rerun::{AsComponents, TimeCell, TimePoint};
 
+use super::scene::{LINE_ASPECT, box_edges, rectangle};
 use crate::frame::Frame;
 use crate::reference::{self, Exact};
 use crate::scene::units::Quantity;
@@ -26,6 +30,9 @@ const OUTLINE_SEGMENTS: usize = 256;
 /// The outline: the exact solution's colour in the profiles.
 const OUTLINE_COLOR: [u8; 3] = [220, 50, 47];
 const OUTLINE_RADIUS_UI: f32 = 1.0;
+/// The periodic box: a blue apart from the outline's red and the framing box's grey.
+const BOX_COLOR: [u8; 3] = [38, 139, 210];
+const BOX_RADIUS_UI: f32 = 1.0;
 /// Axis names for the series legends.
 const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
 
@@ -44,6 +51,10 @@ pub(super) struct Overlay {
     axes: Vec<EntityPath>,
     axes_exact: Vec<EntityPath>,
     shock_radius_measured: EntityPath,
+    /// The periodic box (lower and upper corners, `dim` components each), if the scene has one.
+    periodic: Option<(Vec<f64>, Vec<f64>)>,
+    boundary: EntityPath,
+    slice_boundary: EntityPath,
 }
 
 /// The quantity of a statistic under `stats/` (DESIGN 8 names).
@@ -69,6 +80,8 @@ impl Overlay {
             .and_then(|b| b.measured)
             .and_then(|m| m.points().ok())
             .unwrap_or_default();
+        let periodic =
+            scene.as_ref().and_then(Scene::periodic_box).filter(|(lo, hi)| lo.len() == dim && hi.len() == dim);
         Self {
             name: name.to_owned(),
             dim,
@@ -79,6 +92,9 @@ impl Overlay {
             axes: (0..dim).map(|k| under(&format!("stats/axes/{k}"))).collect(),
             axes_exact: (0..dim).map(|k| under(&format!("stats/axes_exact/{k}"))).collect(),
             shock_radius_measured: under("stats/shock_radius_measured"),
+            periodic,
+            boundary: under("boundary"),
+            slice_boundary: under("slice/boundary"),
         }
     }
 
@@ -131,6 +147,37 @@ impl Overlay {
             let name = self.series_name("shock_radius (measured)", Quantity::Length);
             let style = points(name).with_marker_sizes([4.0]);
             row(self.shock_radius_measured.clone(), TimePoint::default(), &[&style]);
+        }
+        self.log_boundary(row);
+    }
+
+    /// The periodic box, static: it does not move.
+    fn log_boundary(&self, row: Row<'_>) {
+        let Some((lo, hi)) = &self.periodic else { return };
+        let corner = |v: &[f64]| -> [f64; 3] { std::array::from_fn(|k| v.get(k).copied().unwrap_or(0.0)) };
+        let (lo, hi) = (corner(lo), corner(hi));
+        let color = rerun::Color::from(BOX_COLOR);
+        let radius = rerun::Radius::new_ui_points(BOX_RADIUS_UI);
+        // 2D views put y down: the box gets the particles' mirror (the slice's is inherited)
+        let flip_y = rerun::Transform3D::from_scale([1.0, -1.0, 1.0]);
+        match self.dim {
+            1 => {
+                // the particle view frames a line of particles (dim 1) with this aspect ratio
+                let half = ((hi[0] - lo[0]) / (2.0 * LINE_ASPECT)) as f32;
+                let bars = [lo[0] as f32, hi[0] as f32].map(|x| vec![[x, -half], [x, half]]);
+                let lines = rerun::LineStrips2D::new(bars).with_colors([color]).with_radii([radius]);
+                row(self.boundary.clone(), TimePoint::default(), &[&flip_y, &lines]);
+            }
+            2 => {
+                let lines = rerun::LineStrips2D::new([rectangle(lo, hi)]).with_colors([color]).with_radii([radius]);
+                row(self.boundary.clone(), TimePoint::default(), &[&flip_y, &lines]);
+            }
+            _ => {
+                let lines = rerun::LineStrips3D::new(box_edges(lo, hi)).with_colors([color]).with_radii([radius]);
+                row(self.boundary.clone(), TimePoint::default(), &[&lines]);
+                let square = rerun::LineStrips2D::new([rectangle(lo, hi)]).with_colors([color]).with_radii([radius]);
+                row(self.slice_boundary.clone(), TimePoint::default(), &[&square]);
+            }
         }
     }
 
@@ -236,6 +283,17 @@ mod tests {
         // a config that is not a scene: no units, no data
         let o = Overlay::new("x", 2, "not = [a scene", path);
         assert_eq!((o.measured_len(), o.series_name("dt", Quantity::Time)), (0, "x dt".to_owned()));
+        assert_eq!(o.periodic, None);
+        // a periodic box: given, or the regions' bounding box
+        let mut sedov = crate::scene::presets::preset("sedov-2d").ok_or("preset")?;
+        assert_eq!(Overlay::new("s", 2, &sedov.to_toml(), path).periodic, None, "free space");
+        sedov.boundary = crate::scene::Boundary::Periodic { lo: vec![-0.5, -0.25], hi: vec![0.5, 0.75] };
+        let o = Overlay::new("s", 2, &sedov.to_toml(), path);
+        assert_eq!(o.periodic, Some((vec![-0.5, -0.25], vec![0.5, 0.75])));
+        assert_eq!(o.boundary.to_string(), "/s/boundary");
+        sedov.boundary = crate::scene::Boundary::Periodic { lo: Vec::new(), hi: Vec::new() };
+        assert_eq!(Overlay::new("s", 2, &sedov.to_toml(), path).periodic, sedov.periodic_box());
+        assert!(sedov.periodic_box().is_some());
         Ok(())
     }
 }

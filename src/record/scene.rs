@@ -15,8 +15,8 @@
 //! - `stats/shock_radius` (+ `_exact`) for blasts;
 //! - `stats/timebins` (BarChart: bar k counts the particles stepping with dt_max / 2^k) and
 //!   `stats/active_fraction` under individual stepping;
-//! - `exact/outline`, `stats/axes/<k>` (+ `axes_exact`), `stats/shock_radius_measured` and the
-//!   units in the series names: see `overlay.rs`.
+//! - `exact/outline`, `stats/axes/<k>` (+ `axes_exact`), `stats/shock_radius_measured`, the
+//!   periodic box `boundary` and the units in the series names: see `overlay.rs`.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -97,7 +97,7 @@ const PROFILE_MAX_POINTS: usize = 20_000;
 const PROFILE_ASPECT: f64 = 2.0;
 
 /// Width over height of the region a 1D scene's particle view frames (dimensionless).
-const LINE_ASPECT: f64 = 4.0;
+pub(super) const LINE_ASPECT: f64 = 4.0;
 
 /// Gap between the density map and its legend (map pixels).
 const MAP_LEGEND_GAP: f32 = 6.0;
@@ -604,35 +604,18 @@ impl SceneRecorder {
         let color =
             rerun::Color::from_unmultiplied_rgba(EXTENT_COLOR[0], EXTENT_COLOR[1], EXTENT_COLOR[2], EXTENT_COLOR[3]);
         let radius = rerun::Radius::new_ui_points(EXTENT_LINE_RADIUS_UI);
-        let rect = |b: &Aabb| -> Vec<[f32; 2]> {
-            let (x0, x1, y0, y1) = (b.min[0] as f32, b.max[0] as f32, b.min[1] as f32, b.max[1] as f32);
-            vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]]
-        };
         match self.dim {
             1 => self.log_line_extent(frame, time),
             2 => {
-                let lines = rerun::LineStrips2D::new([rect(b)]).with_colors([color]).with_radii([radius]);
+                let lines =
+                    rerun::LineStrips2D::new([rectangle(b.min, b.max)]).with_colors([color]).with_radii([radius]);
                 self.row(self.paths.view_extent.clone(), time.clone(), &[&lines]);
             }
             _ => {
-                let (lo, hi) = (b.min.map(|v| v as f32), b.max.map(|v| v as f32));
-                let corner = |i: usize| -> [f32; 3] {
-                    [
-                        if i & 1 == 0 { lo[0] } else { hi[0] },
-                        if i & 2 == 0 { lo[1] } else { hi[1] },
-                        if i & 4 == 0 { lo[2] } else { hi[2] },
-                    ]
-                };
-                // The 12 edges of the box: pairs of corners that differ in one bit.
-                let edges: Vec<[[f32; 3]; 2]> = (0..8usize)
-                    .flat_map(|i| {
-                        [1usize, 2, 4].into_iter().filter(move |bit| i & bit == 0).map(move |bit| (i, i | bit))
-                    })
-                    .map(|(a, c)| [corner(a), corner(c)])
-                    .collect();
-                let lines = rerun::LineStrips3D::new(edges).with_colors([color]).with_radii([radius]);
+                let lines = rerun::LineStrips3D::new(box_edges(b.min, b.max)).with_colors([color]).with_radii([radius]);
                 self.row(self.paths.view_extent.clone(), time.clone(), &[&lines]);
-                let plane = rerun::LineStrips2D::new([rect(b)]).with_colors([color]).with_radii([radius]);
+                let plane =
+                    rerun::LineStrips2D::new([rectangle(b.min, b.max)]).with_colors([color]).with_radii([radius]);
                 self.row(self.paths.slice_extent.clone(), time.clone(), &[&plane]);
             }
         }
@@ -901,6 +884,22 @@ impl SceneRecorder {
 fn row_on(stream: &RecordingStream, path: EntityPath, time: TimePoint, parts: &[&dyn AsComponents]) {
     let batches = parts.iter().flat_map(|p| p.as_serialized_batches());
     stream.record_row(path, PendingRow::from_iter(time, batches), false);
+}
+
+/// The closed outline of the rectangle [lo, hi] in x and y (later components ignored).
+pub(super) fn rectangle(lo: [f64; 3], hi: [f64; 3]) -> Vec<[f32; 2]> {
+    let (x0, x1, y0, y1) = (lo[0] as f32, hi[0] as f32, lo[1] as f32, hi[1] as f32);
+    vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]]
+}
+
+/// The 12 edges of the box [lo, hi]: the pairs of corners that differ in one coordinate.
+pub(super) fn box_edges(lo: [f64; 3], hi: [f64; 3]) -> Vec<[[f32; 3]; 2]> {
+    let corner =
+        |i: usize| -> [f32; 3] { std::array::from_fn(|k| (if i & (1 << k) == 0 { lo[k] } else { hi[k] }) as f32) };
+    (0..8usize)
+        .flat_map(|i| [1usize, 2, 4].into_iter().filter(move |bit| i & bit == 0).map(move |bit| (i, i | bit)))
+        .map(|(a, c)| [corner(a), corner(c)])
+        .collect()
 }
 
 /// An encoded PNG as an image entity.

@@ -22,7 +22,6 @@ use crate::neighbours::{NeighbourMethod, Point};
 use crate::particles::{Particle, permute};
 use crate::physics::scheme::{DensitySum, Scheme, SchemeVisitor, Smoothing, TimestepFactors};
 use crate::smoothing;
-use crate::space::Bounds;
 
 /// What the solver asks of a scheme, whatever its type.
 pub(crate) trait Passes<V: Point>: Send {
@@ -283,19 +282,17 @@ fn sphere<V: Point>(
     member: impl Fn(usize) -> bool,
     reach: impl Fn(usize) -> f64,
 ) -> Option<(V, f64, f64)> {
-    let mut bounds = Bounds::default();
+    let mut bounds = domain.bounds();
     let mut r_max = 0.0f64;
-    let mut anchor = None;
     for i in g.clone() {
         if !member(i) {
             continue;
         }
-        let a = *anchor.get_or_insert(pos[i]);
-        bounds.add(domain.near(pos[i], a));
+        bounds.add(pos[i]);
         r_max = r_max.max(reach(i));
     }
-    anchor.map(|_| {
-        let (c, r) = bounds.sphere();
+    bounds.get().map(|b| {
+        let (c, r) = b.sphere();
         (c, r, r_max)
     })
 }

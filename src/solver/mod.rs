@@ -15,6 +15,7 @@ mod state;
 pub mod timebins;
 
 use crate::diagnostics;
+use crate::domain::Domain;
 use crate::error::{Error, Result};
 use crate::frame::{self, Column, Diagnostics, Frame};
 use crate::kernel::{CubicSpline, KernelKind, WendlandC2, WendlandC4};
@@ -110,10 +111,10 @@ pub fn restore(scene: &Scene, state: &State, opts: &RunOptions) -> Result<Box<dy
 }
 
 /// The scheme's loops for `scene`, monomorphised for its kernel and scheme.
-fn passes<V: Point>(scene: &Scene) -> Box<dyn Passes<V>> {
+fn passes<V: Point>(scene: &Scene, domain: Domain<V>) -> Box<dyn Passes<V>> {
     let ph = &scene.physics;
     let (spec, eos, hfact) = (&ph.scheme, ph.eos, ph.hfact());
-    let make = MakeRunner(scene.domain::<V>());
+    let make = MakeRunner(domain);
     match ph.kernel {
         KernelKind::M4 => schemes::visit::<V, CubicSpline, _>(spec, eos, hfact, make),
         KernelKind::WendlandC2 => schemes::visit::<V, WendlandC2, _>(spec, eos, hfact, make),
@@ -121,24 +122,25 @@ fn passes<V: Point>(scene: &Scene) -> Box<dyn Passes<V>> {
     }
 }
 
-/// `groups` fit for the scene's domain: in a periodic box, too wide a group searches a member
-/// at a time ([`split_wide`]).
+/// `groups` fit for `domain`: in a periodic box, too wide a group searches a member at a time
+/// ([`split_wide`]).
 fn in_domain<V: Point>(
-    scene: &Scene,
+    domain: &Domain<V>,
     particles: &[Particle<V>],
     groups: Vec<std::ops::Range<usize>>,
 ) -> Vec<std::ops::Range<usize>> {
-    let domain = scene.domain::<V>();
     if !domain.is_periodic() {
         return groups;
     }
     let pos: Vec<V> = particles.iter().map(|p| p.pos).collect();
-    split_wide(&domain, &pos, groups)
+    split_wide(domain, &pos, groups)
 }
 
 /// The simulation of one scene in dimension `V::DIM`.
 pub struct Simulation<V: Point> {
     scene: Scene,
+    /// The scene's domain (free space or its periodic box), built once.
+    domain: Domain<V>,
     opts: RunOptions,
     /// Particle state; its derivatives always belong to its current positions.
     pub particles: Vec<Particle<V>>,
@@ -169,7 +171,8 @@ impl<V: Point> Simulation<V> {
             return Err(Error::input(format!("scene dim {} does not match the solver's {}", scene.dim, V::DIM)));
         }
         let init = generate::generate(scene)?;
-        let mut passes = passes::<V>(scene);
+        let domain = scene.domain::<V>();
+        let mut passes = passes::<V>(scene, domain);
         let hfact = passes.hfact();
         let mut particles: Vec<Particle<V>> = (0..init.len())
             .map(|i| {
@@ -185,10 +188,11 @@ impl<V: Point> Simulation<V> {
         } else {
             fixed_groups(particles.len(), GROUP_SIZE)
         };
-        let groups = in_domain(scene, &particles, groups);
+        let groups = in_domain(&domain, &particles, groups);
         passes.initialise(&mut particles, opts.neighbours, &groups);
         let mut sim = Simulation {
             scene: scene.clone(),
+            domain,
             opts: opts.clone(),
             particles,
             passes,
@@ -236,7 +240,7 @@ impl<V: Point> Simulation<V> {
     /// with h_c the h of the particle nearest the centre (Sedov initial condition).
     fn deposit_blast(&mut self, energy: f64, center: &V, width: f64) {
         let p = &mut self.particles;
-        let domain = self.scene.domain::<V>();
+        let domain = self.domain;
         let r2 = |q: &Particle<V>| domain.delta(q.pos, *center).norm2();
         let nearest = (0..p.len()).min_by(|&a, &b| r2(&p[a]).total_cmp(&r2(&p[b])));
         let Some(c) = nearest else { return };
@@ -305,7 +309,7 @@ impl<V: Point> Simulation<V> {
     /// nearest copies of a neighbour are then not the only ones within reach): the particle
     /// with the largest h is named, since its support is what grew.
     fn check_periodic_reach(&self) -> Result<()> {
-        let half = self.scene.domain::<V>().half_shortest();
+        let half = self.domain.half_shortest();
         let reach = self.passes.take_widest_reach();
         if reach < half {
             return Ok(());
@@ -327,7 +331,7 @@ impl<V: Point> Simulation<V> {
         permute(&mut self.clocks, &perm);
         self.passes.permute(&perm);
         self.groups =
-            in_domain(&self.scene, &self.particles, leaf_groups(&keys, V::DIM, morton_bits(V::DIM), GROUP_SIZE));
+            in_domain(&self.domain, &self.particles, leaf_groups(&keys, V::DIM, morton_bits(V::DIM), GROUP_SIZE));
         self.updates_since_sort = 0;
     }
 

@@ -111,7 +111,8 @@ impl<V: Point> Simulation<V> {
         if state.dim != V::DIM || scene.dim != V::DIM {
             return Err(bad(format!("dimension {} (scene {}, solver {})", state.dim, scene.dim, V::DIM)));
         }
-        let mut passes = passes::<V>(scene);
+        let domain = scene.domain::<V>();
+        let mut passes = passes::<V>(scene, domain);
         if passes.name() != state.scheme {
             return Err(bad(format!("it was run with scheme {}, the scene has {}", state.scheme, passes.name())));
         }
@@ -137,6 +138,7 @@ impl<V: Point> Simulation<V> {
         passes.restore_extra(&s.extra, n)?;
         let sim = Simulation {
             scene: scene.clone(),
+            domain,
             opts: opts.clone(),
             particles: s.particles,
             passes,
