@@ -32,7 +32,15 @@ cleanup() {
 trap cleanup EXIT
 
 sleep "$wait_s"
-kill -0 "$viewer" 2>/dev/null || { echo "screenshot: the viewer exited:" >&2; tail -5 "$log" >&2; exit 1; }
+if ! kill -0 "$viewer" 2>/dev/null; then
+    echo "screenshot: the viewer exited:" >&2
+    tail -5 "$log" >&2
+    # without a GPU the viewer renders through software Vulkan (lavapipe), which a new machine lacks
+    if grep -q "Failed to get render context" "$log"; then
+        echo "screenshot: no renderer: install software Vulkan (apt-get install mesa-vulkan-drivers)" >&2
+    fi
+    exit 1
+fi
 rm -f "$out"
 python3 - "$port" "$out" <<'PY'
 import sys, time, os
