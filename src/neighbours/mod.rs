@@ -319,9 +319,6 @@ mod tests {
     /// its copies across the faces): in a periodic box, j is i's neighbour when their
     /// minimum-image separation is below radius_i. Tested against brute force for every method.
     fn gather_in<V: Point>(method: NeighbourMethod, domain: &Domain<V>, pos: &[V], radius: &[f64]) -> NeighbourList {
-        if !domain.is_periodic() {
-            return gather(method, pos, radius);
-        }
         let search = search::Search::build(method, pos, radius).with_domain(*domain);
         build_rows_with(
             pos.len(),
@@ -336,9 +333,6 @@ mod tests {
 
     /// [`gather_subset`] in `domain` (see [`gather_in`]).
     fn gather_subset_in<V: Point>(domain: &Domain<V>, pos: &[V], subset: &[(usize, f64)]) -> Vec<Vec<u32>> {
-        if !domain.is_periodic() {
-            return gather_subset(pos, subset);
-        }
         let support = vec![0.0; pos.len()];
         let search = search::Search::build(NeighbourMethod::Kdtree, pos, &support).with_domain(*domain);
         subset

@@ -145,8 +145,9 @@ pub struct Scratch<V: Point> {
     sort: Vec<u32>,
 }
 
-/// Sorts indices ascending (duplicates kept: a periodic box's queries can find one twice): an LSD radix sort on 8-bit digits of `x - min` (as many
-/// passes as the spread of the values needs: two for 65,536 particles, three for 16 million),
+/// Sorts indices ascending (duplicates kept: a periodic box's queries can find one twice): an
+/// LSD radix sort on 8-bit digits of `x - min` (as many passes as the spread of the values
+/// needs: two for 65,536 particles, three for 16 million),
 /// with `tmp` as its buffer; short lists go to the comparison sort. The candidate lists of a
 /// group (hundreds of indices) sort several times faster so than by `sort_unstable`, which
 /// took 13% of a sedov-3d run (measured in the commit that added this).

@@ -312,6 +312,7 @@ fn gather_beside<V: Point>(
 ) {
     cpos.clear();
     cval.clear();
+    // the domain is matched once a group, not once a candidate: free space stays a plain copy
     match domain {
         Domain::Free => cpos.extend(candidates.iter().map(|&j| pos[j as usize])),
         Domain::Periodic(_) => cpos.extend(candidates.iter().map(|&j| domain.near(pos[j as usize], center))),
