@@ -233,6 +233,20 @@ impl<V: Vector> Bounds<V> {
         b
     }
 
+    /// The squared distance from `p` to the box (length^2; 0 inside, infinite for an empty box):
+    /// never more than the squared distance from `p` to any point in the box, in floating point
+    /// as in exact arithmetic (each term is monotone in the coordinate).
+    #[inline]
+    pub fn distance2(&self, p: &V) -> f64 {
+        let mut d2 = 0.0;
+        for k in 0..V::DIM {
+            let x = p.get(k);
+            let d = (self.lo[k] - x).max(x - self.hi[k]).max(0.0);
+            d2 += d * d;
+        }
+        d2
+    }
+
     /// The squared half-diagonal (length^2).
     pub fn half_diagonal2(&self) -> f64 {
         (0..V::DIM).map(|k| (0.5 * (self.hi[k] - self.lo[k])).powi(2)).fold(0.0, |a, x| a + x)
@@ -261,4 +275,24 @@ pub fn unit_ball_volume(dim: usize) -> f64 {
 /// Surface of the unit sphere in d dimensions (1D: 2, 2D: 2 pi, 3D: 4 pi).
 pub fn unit_sphere_surface(dim: usize) -> f64 {
     unit_ball_volume(dim) * dim as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_distance_to_a_box_is_that_to_its_nearest_point() {
+        let b = Bounds::of(&[DVec3::new(0.0, 0.0, 0.0), DVec3::new(1.0, 2.0, 3.0)]);
+        assert_eq!(b.distance2(&DVec3::new(0.5, 1.0, 1.5)), 0.0, "inside");
+        assert_eq!(b.distance2(&DVec3::new(1.0, 2.0, 3.0)), 0.0, "on a corner");
+        assert_eq!(b.distance2(&DVec3::new(-2.0, 1.0, 1.0)), 4.0, "beside a face");
+        assert_eq!(b.distance2(&DVec3::new(4.0, 6.0, 3.5)), 9.0 + 16.0 + 0.25, "beyond a corner");
+        assert_eq!(Bounds::<DVec2>::default().distance2(&DVec2::new(0.0, 0.0)), f64::INFINITY, "empty");
+        // never more than the distance to a point in the box
+        let p = DVec3::new(-0.3, 2.7, 0.1);
+        for q in [DVec3::new(0.0, 2.0, 0.1), DVec3::new(0.2, 1.9, 2.0), DVec3::new(1.0, 0.0, 3.0)] {
+            assert!(b.distance2(&p) <= (p - q).norm2());
+        }
+    }
 }

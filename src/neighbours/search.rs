@@ -1,8 +1,8 @@
 //! The candidate search that serves groups of particles: every particle `j` that can be a
 //! neighbour of some member of a group, a superset that the loops then test exactly.
 //!
-//! Particles are split into support classes (support radius within a factor 2 of each other, the
-//! largest supports in the last class), each indexed by the chosen method (kiddo kd-tree, a cell
+//! Particles are split into support classes (support radius within a factor 2^(1/2) of each other,
+//! the largest supports in the last class), each indexed by the chosen method (kiddo kd-tree, a cell
 //! list, or none for brute force). A group asks
 //! - for the gather side: every j within `radius` of a point (its members' bounding sphere plus
 //!   their largest support, with a margin for the smoothing-length solve);
@@ -24,9 +24,16 @@
 use super::kdtree::KdPoint;
 use super::{NeighbourMethod, Point};
 use crate::domain::Domain;
+use crate::space::Bounds;
 
-/// Support classes: a particle's class is floor(log2(s / s_min)), capped here.
-pub const MAX_CLASSES: usize = 8;
+/// Support classes, CLASSES_PER_OCTAVE to a factor of 2: a particle's class is floor(CLASSES_PER_OCTAVE log2(s / s_min)),
+/// capped at [`MAX_CLASSES`] - 1. A group's pair query reaches its largest support or each
+/// class's, whichever is larger: finer classes keep a class's largest support nearer its
+/// members' own, and the candidates fewer.
+pub const CLASSES_PER_OCTAVE: f64 = 2.0;
+/// The most support classes (a factor 2^(MAX_CLASSES / CLASSES_PER_OCTAVE) = 256 between the
+/// smallest support and the start of the last class).
+pub const MAX_CLASSES: usize = 16;
 
 /// A cell list over one class: cells of about the class's support, members counting-sorted.
 #[derive(Clone, Debug)]
@@ -134,6 +141,9 @@ struct Class<V: Point> {
     members: Vec<u32>,
     /// The members' positions at the build.
     pos: Vec<V>,
+    /// Their bounding box: a query whose sphere misses it has no candidate in the class (most
+    /// classes of a blast lie in one part of it), and skips the index.
+    bounds: Bounds<V>,
     /// The largest current support radius of a member (length).
     smax: f64,
     index: Index<V>,
@@ -200,7 +210,7 @@ impl<V: Point> Search<V> {
             support
                 .iter()
                 .map(|&s| {
-                    let k = (s / smin).log2().floor();
+                    let k = (CLASSES_PER_OCTAVE * (s / smin).log2()).floor();
                     if k.is_finite() && k > 0.0 { (k as usize).min(MAX_CLASSES - 1) as u8 } else { 0 }
                 })
                 .collect()
@@ -220,7 +230,8 @@ impl<V: Point> Search<V> {
                     NeighbourMethod::Cells => Index::Cells(Grid::new(&cpos, smax)),
                     NeighbourMethod::Brute => Index::All,
                 };
-                Class { members, pos: cpos, smax, index }
+                let bounds = Bounds::of(&cpos);
+                Class { members, pos: cpos, bounds, smax, index }
             })
             .collect();
         Search { classes, class_of, drift: 0.0, domain: Domain::Free }
@@ -305,6 +316,9 @@ impl<V: Point> Search<V> {
         let c = &self.classes[k];
         // the index's own distance may round differently from ours: query a hair wider
         let r2 = r * r * (1.0 + 1e-9);
+        if c.bounds.distance2(center) > r2 {
+            return;
+        }
         match &c.index {
             Index::Tree(Some(tree)) => {
                 // the tree tests the distance itself (a superset at the widened r2: the loops'
@@ -351,6 +365,32 @@ impl<V: Point> Search<V> {
         for k in 0..self.classes.len() {
             let r = half + s_group.max(self.classes[k].smax);
             self.class_within(k, scratch, center, r, out);
+        }
+        self.finish(scratch, out);
+    }
+
+    /// The largest support of each class (length), as the build or the last
+    /// [`Search::refresh_supports`] set them.
+    pub fn class_supports(&self) -> Vec<f64> {
+        self.classes.iter().map(|c| c.smax).collect()
+    }
+
+    /// [`Search::pairs`] with each class's largest support given, `smax[k]` (one a class, each
+    /// at least the class's own) in place of the class's: a superset of the pair candidates
+    /// that a later pass can use again while its supports stay within `smax` and `s_group`.
+    pub fn pairs_within_supports(
+        &self,
+        scratch: &mut Scratch<V>,
+        center: &V,
+        half: f64,
+        s_group: f64,
+        smax: &[f64],
+        out: &mut Vec<u32>,
+    ) {
+        debug_assert_eq!(smax.len(), self.classes.len(), "one largest support a class");
+        out.clear();
+        for (k, &s) in smax.iter().enumerate() {
+            self.class_within(k, scratch, center, half + s_group.max(s), out);
         }
         self.finish(scratch, out);
     }
@@ -402,6 +442,50 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The pair candidates asked with wider class supports and a wider group support (as the
+    /// density pass asks them for the force pass) hold those asked with the true ones, and
+    /// the supports a class reports are its members' largest.
+    fn widened_pairs_hold_the_pairs<V: Point>() {
+        let (pos, s) = set::<V>(600, 11);
+        for method in [NeighbourMethod::Kdtree, NeighbourMethod::Cells, NeighbourMethod::Brute] {
+            let mut search = Search::build(method, &pos, &s);
+            // the supports shrink a little after the build, as h does in a density pass
+            let now: Vec<f64> = s.iter().enumerate().map(|(i, s)| s * (0.9 + 0.01 * (i % 7) as f64)).collect();
+            search.refresh_supports(&now);
+            let smax = search.class_supports();
+            for (k, c) in search.classes.iter().enumerate() {
+                let own = c.members.iter().map(|&j| now[j as usize]).fold(0.0, f64::max);
+                assert_eq!(smax[k], own, "class {k}");
+            }
+            let wide: Vec<f64> = smax.iter().map(|s| s * 1.05).collect();
+            let mut scratch = search.scratch();
+            let (mut exact, mut wider) = (Vec::new(), Vec::new());
+            for i in (0..pos.len()).step_by(13) {
+                let half = 0.1 * now[i];
+                search.pairs(&mut scratch, &pos[i], half, now[i], &mut exact);
+                search.pairs_within_supports(&mut scratch, &pos[i], half, 1.25 * now[i], &wide, &mut wider);
+                assert!(wider.windows(2).all(|w| w[0] < w[1]), "sorted, no duplicates");
+                assert!(wider.len() >= exact.len());
+                for j in &exact {
+                    assert!(
+                        wider.binary_search(j).is_ok(),
+                        "{method:?}: {j} found for {i} only with the true supports"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn widened_pairs_hold_the_pairs_2d() {
+        widened_pairs_hold_the_pairs::<DVec2>();
+    }
+
+    #[test]
+    fn widened_pairs_hold_the_pairs_3d() {
+        widened_pairs_hold_the_pairs::<DVec3>();
     }
 
     #[test]

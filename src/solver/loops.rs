@@ -89,8 +89,38 @@ pub(crate) struct Runner<V: Point, S: Scheme<V>> {
     /// The groups of the last pass (the active particles' groups under individual stepping),
     /// which the recorded pairs follow.
     pass_groups: Vec<Range<usize>>,
+    /// The pair candidates the density pass found for the force pass after it.
+    shared: SharedCandidates,
     _dim: std::marker::PhantomData<V>,
 }
+
+/// The pair candidates of each group of a pass, found once by its density pass and used again
+/// by its force pass: the density pass asks for the pair candidates (every j within either
+/// support, [`Search::pairs_within_supports`]) with each class's largest support widened by
+/// [`SHARE_SLACK`], a superset of its own gather. The force pass that follows (the same groups,
+/// positions and index) uses a group's list while the group's largest support is within the
+/// density pass's search radius and every class's within the widened one; otherwise it searches
+/// again. Its pair tests are exact and the lists sorted, so no result depends on which.
+/// Measured in the commit that added this.
+#[derive(Debug, Default)]
+struct SharedCandidates {
+    /// Each group's candidates, ascending: one allocation of the exact length a group,
+    /// freed after the force pass (growing vectors kept between passes held +90 MB at 56^3 in
+    /// 3D, and freed ones +70 MB of glibc's arenas, measured).
+    lists: Vec<Box<[u32]>>,
+    /// Each group's largest search radius in the density pass (length; -1 for a group
+    /// with no active member).
+    reach: Vec<f64>,
+    /// Each class's largest support asked (length).
+    smax: Vec<f64>,
+    /// Whether the lists are those of the density pass just run (the force pass takes them).
+    fresh: bool,
+}
+
+/// The density pass asks each class's largest support times this, so that the force pass after
+/// it can use its candidates though the active particles' h have changed (it searches again
+/// where one has grown more).
+const SHARE_SLACK: f64 = 1.05;
 
 /// The pairs of one group's active particles that a force pass evaluated: for each active
 /// member in order, `lens` holds how many, and `idx` the partners j (ascending). The pair
@@ -132,6 +162,7 @@ impl<V: Point> SchemeVisitor<V> for MakeRunner<V> {
             last: None,
             pairs: Vec::new(),
             pass_groups: Vec::new(),
+            shared: SharedCandidates::default(),
             _dim: std::marker::PhantomData,
         })
     }
@@ -387,10 +418,22 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         mass: &[f64],
         reach: &[f64],
         work: &Work<'_>,
-        search: &Search<V>,
+        search: &mut Search<V>,
     ) {
         type K<V, S> = <S as Scheme<V>>::Kernel;
         let support = K::<V, S>::SUPPORT;
+        // the classes' largest supports before h changes, widened for the force pass
+        let now: Vec<f64> = parts.par_iter().map(|p| support * p.h).collect();
+        search.refresh_supports(&now);
+        drop(now);
+        let shared = &mut self.shared;
+        shared.smax = search.class_supports().iter().map(|s| s * SHARE_SLACK).collect();
+        shared.lists.resize_with(work.groups.len(), Box::default);
+        shared.reach.clear();
+        shared.reach.resize(work.groups.len(), -1.0);
+        shared.fresh = true;
+        let class_smax = &shared.smax[..];
+        let search = &*search;
         let smoothing = self.scheme.smoothing();
         let hfact = self.scheme.hfact();
         let scheme = &self.scheme;
@@ -402,15 +445,19 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
             .into_par_iter()
             .zip(split_groups(&mut self.extra, work.groups))
             .zip(work.groups.par_iter())
+            .zip(shared.lists.par_iter_mut().zip(shared.reach.par_iter_mut()))
             .for_each_init(
                 || Buffers::new(search),
-                |b, ((gp, gx), g)| {
+                |b, (((gp, gx), g), (list, list_reach))| {
                     let Some((center, half, r_max)) = sphere(domain, pos, g, |i| work.is_active(i), |i| reach[i])
                     else {
                         return;
                     };
                     note_reach(domain, widest, half + r_max);
-                    search.gather(&mut b.scratch, &center, half + r_max, &mut b.candidates);
+                    // the pair candidates: a superset of the gather within half + r_max
+                    search.pairs_within_supports(&mut b.scratch, &center, half, r_max, class_smax, &mut b.candidates);
+                    *list = b.candidates.as_slice().into();
+                    *list_reach = r_max;
                     gather_beside(domain, center, &b.candidates, pos, |j| mass[j], &mut b.cpos, &mut b.cval);
                     for (k, i) in g.clone().enumerate() {
                         if !work.is_active(i) {
@@ -519,6 +566,13 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
             parts.par_iter().zip(self.extra.par_iter()).map(|(p, x)| scheme.force_nbr(p, x)).collect();
         let support: Vec<f64> = parts.par_iter().map(|p| K::<V, S>::SUPPORT * p.h).collect();
         search.refresh_supports(&support);
+        // the density pass's candidates serve while every class's support is within what it asked
+        let shared = &self.shared;
+        let share = shared.fresh
+            && shared.lists.len() == work.groups.len()
+            && search.class_supports().iter().zip(&shared.smax).all(|(s, asked)| s <= asked);
+        self.shared.fresh = false;
+        let shared = &self.shared;
         let search = &*search;
         let (domain, widest) = (&self.domain, &self.widest);
         let class_smax = search.largest_support();
@@ -532,9 +586,10 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
             .zip(split_groups(&mut self.extra, work.groups))
             .zip(work.groups.par_iter())
             .zip(self.pairs.par_iter_mut())
+            .enumerate()
             .for_each_init(
                 || Buffers::new(search),
-                |b, (((gp, gx), g), slot)| {
+                |b, (gi, (((gp, gx), g), slot))| {
                     slot.lens.clear();
                     slot.idx.clear();
                     let mut slot = record.then_some(slot);
@@ -543,11 +598,16 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         return;
                     };
                     note_reach(domain, widest, half + s_max.max(class_smax));
-                    search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
+                    let candidates: &[u32] = if share && s_max <= shared.reach[gi] {
+                        &shared.lists[gi]
+                    } else {
+                        search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
+                        &b.candidates
+                    };
                     gather_beside(
                         domain,
                         center,
-                        &b.candidates,
+                        candidates,
                         pos,
                         |j| support[j] * support[j],
                         &mut b.cpos,
@@ -569,7 +629,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                             let k = k as usize;
                             let dx = ri - b.cpos[k];
                             let r2 = dx.norm2();
-                            let j = b.candidates[k] as usize;
+                            let j = candidates[k] as usize;
                             if j == i {
                                 continue;
                             }
@@ -607,6 +667,8 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     }
                 },
             );
+        // the lists served: freed
+        self.shared.lists.clear();
         self.last = work.reuse_search.then_some(ForceView { pos: kept_pos, nbr, support, recorded: record });
     }
 }
@@ -661,7 +723,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
             None => groups.extend_from_slice(work.groups),
         }
         let pass = Work { groups: &groups, ..*work };
-        self.density_pass(parts, &pos, &mass, &reach, &pass, &c.search);
+        self.density_pass(parts, &pos, &mass, &reach, &pass, &mut c.search);
         drop((reach, mass));
         self.force_pass(parts, pos, &pass, &mut c.search);
         self.pass_groups = groups;
