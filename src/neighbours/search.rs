@@ -9,7 +9,8 @@
 //! - for the force side (pairs within either support): every j of class k within the sphere plus
 //!   max(the group's largest support, class k's largest support). This finds the scatter side
 //!   (j whose own support reaches the group) without a global h_max query and without storing
-//!   neighbour lists, because each class knows its own largest support.
+//!   neighbour lists, because each class knows its own largest support. A class whose
+//!   members' bounding box the query's sphere misses is skipped without asking its index.
 //!
 //! The index is built on the positions of one moment and can serve later, drifted ones: every
 //! query widens by [`Search::drift`], a bound on how far any particle has moved since the build,
@@ -26,10 +27,11 @@ use super::{NeighbourMethod, Point};
 use crate::domain::Domain;
 use crate::space::Bounds;
 
-/// Support classes, CLASSES_PER_OCTAVE to a factor of 2: a particle's class is floor(CLASSES_PER_OCTAVE log2(s / s_min)),
-/// capped at [`MAX_CLASSES`] - 1. A group's pair query reaches its largest support or each
-/// class's, whichever is larger: finer classes keep a class's largest support nearer its
-/// members' own, and the candidates fewer.
+/// Support classes to a factor of 2: a particle's class is
+/// floor(CLASSES_PER_OCTAVE log2(s / s_min)), capped at [`MAX_CLASSES`] - 1. A group's pair
+/// query reaches its largest support or each class's, whichever is larger: finer classes keep a
+/// class's largest support nearer its members' own, and the candidates fewer (a factor 2 had
+/// 622 candidates a group on sedov-3d 32^3, 2^(1/2) has 402).
 pub const CLASSES_PER_OCTAVE: f64 = 2.0;
 /// The most support classes (a factor 2^(MAX_CLASSES / CLASSES_PER_OCTAVE) = 256 between the
 /// smallest support and the start of the last class).
