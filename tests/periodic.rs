@@ -250,3 +250,34 @@ fn a_bad_periodic_box_is_refused_with_the_condition_that_failed() {
     assert_eq!(Scene::from_toml(&p.to_toml(), "test").expect("parses back"), p);
     assert!(matches!(p.domain::<DVec2>(), Domain::Periodic(_)));
 }
+
+/// A blast in a box a few supports wide: the hot gas's supports grow until a group's search
+/// reaches half the box, where the nearest copy of a neighbour is no longer the only one within
+/// reach; the run stops there (exit 3 from the command line) naming the particle of largest h,
+/// instead of going on with a neighbour missed or summed twice.
+#[test]
+fn a_search_reaching_half_the_box_stops_the_run_naming_the_widest_particle() {
+    let periodic = Override::parse("boundary.kind=periodic").expect("override");
+    let scene = blastwave::scene::overrides::apply(&preset("sedov-2d").expect("preset"), &[periodic])
+        .expect("periodic")
+        .with_particles(144)
+        .expect("144 particles");
+    let mut sim = Simulation::<DVec2>::new(&scene, &RunOptions::default()).expect("a box wide enough to start");
+    let mut stopped = None;
+    while !sim.finished() {
+        if let Err(e) = sim.step() {
+            stopped = Some(e);
+            break;
+        }
+    }
+    match stopped {
+        Some(blastwave::error::Error::Numerical { step, particle, quantity, value, .. }) => {
+            eprintln!("stopped at step {step}: particle {particle}, h = {value}");
+            assert!(step >= 1, "the set-up passed the box's own check");
+            assert!(quantity.contains("half the periodic box"), "{quantity}");
+            let widest = sim.particles.iter().max_by(|a, b| a.h.total_cmp(&b.h)).expect("particles");
+            assert_eq!((particle, value), (widest.id, widest.h));
+        }
+        other => panic!("expected the reach guard to stop the run, got {other:?}"),
+    }
+}
