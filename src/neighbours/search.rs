@@ -363,12 +363,7 @@ impl<V: Point> Search<V> {
     /// support is `s_group`: every particle j of class k within `half + max(s_group, smax_k)`,
     /// which includes every pair within either support; sorted, into `out` (cleared).
     pub fn pairs(&self, scratch: &mut Scratch<V>, center: &V, half: f64, s_group: f64, out: &mut Vec<u32>) {
-        out.clear();
-        for k in 0..self.classes.len() {
-            let r = half + s_group.max(self.classes[k].smax);
-            self.class_within(k, scratch, center, r, out);
-        }
-        self.finish(scratch, out);
+        self.pairs_reaching(scratch, center, half, s_group, |k| self.classes[k].smax, out);
     }
 
     /// The largest support of each class (length), as the build or the last
@@ -390,9 +385,23 @@ impl<V: Point> Search<V> {
         out: &mut Vec<u32>,
     ) {
         debug_assert_eq!(smax.len(), self.classes.len(), "one largest support a class");
+        self.pairs_reaching(scratch, center, half, s_group, |k| smax[k], out);
+    }
+
+    /// The pair query with class k's largest support taken as `smax(k)`.
+    #[inline]
+    fn pairs_reaching(
+        &self,
+        scratch: &mut Scratch<V>,
+        center: &V,
+        half: f64,
+        s_group: f64,
+        smax: impl Fn(usize) -> f64,
+        out: &mut Vec<u32>,
+    ) {
         out.clear();
-        for (k, &s) in smax.iter().enumerate() {
-            self.class_within(k, scratch, center, half + s_group.max(s), out);
+        for k in 0..self.classes.len() {
+            self.class_within(k, scratch, center, half + s_group.max(smax(k)), out);
         }
         self.finish(scratch, out);
     }

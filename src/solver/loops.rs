@@ -113,8 +113,6 @@ struct SharedCandidates {
     reach: Vec<f64>,
     /// Each class's largest support asked (length).
     smax: Vec<f64>,
-    /// Whether the lists are those of the density pass just run (the force pass takes them).
-    fresh: bool,
 }
 
 /// The density pass asks each class's largest support times this, so that the force pass after
@@ -431,7 +429,6 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         shared.lists.resize_with(work.groups.len(), Box::default);
         shared.reach.clear();
         shared.reach.resize(work.groups.len(), -1.0);
-        shared.fresh = true;
         let class_smax = &shared.smax[..];
         let search = &*search;
         let smoothing = self.scheme.smoothing();
@@ -566,13 +563,11 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
             parts.par_iter().zip(self.extra.par_iter()).map(|(p, x)| scheme.force_nbr(p, x)).collect();
         let support: Vec<f64> = parts.par_iter().map(|p| K::<V, S>::SUPPORT * p.h).collect();
         search.refresh_supports(&support);
-        // the density pass's candidates serve while every class's support is within what it asked
+        // the density pass's candidates serve while every class's support is within what it
+        // asked (the lists are freed after each force pass, so only a density pass's are here)
         let shared = &self.shared;
-        let share = shared.fresh
-            && shared.lists.len() == work.groups.len()
+        let share = shared.lists.len() == work.groups.len()
             && search.class_supports().iter().zip(&shared.smax).all(|(s, asked)| s <= asked);
-        self.shared.fresh = false;
-        let shared = &self.shared;
         let search = &*search;
         let (domain, widest) = (&self.domain, &self.widest);
         let class_smax = search.largest_support();
