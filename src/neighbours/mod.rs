@@ -16,6 +16,7 @@ pub mod brute;
 pub mod cells;
 pub mod groups;
 pub mod kdtree;
+pub mod runs;
 pub mod search;
 
 use rayon::prelude::*;

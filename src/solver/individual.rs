@@ -62,6 +62,7 @@ use super::timebins::{Clock, MAX_BIN, Timeline, next_bin, ticks};
 use super::{Simulation, integrate};
 use crate::error::{Error, Result};
 use crate::neighbours::Point;
+use crate::particles::Particle;
 
 impl<V: Point> Simulation<V> {
     /// Puts every particle on the timeline `tl` at t = 0, in the bin its criteria allow (a
@@ -99,81 +100,62 @@ impl<V: Point> Simulation<V> {
         let energy = self.passes.has_energy();
         let end: Vec<u64> = self.clocks.par_iter().map(|c| c.end).collect();
         let pc = PairClocks { active, touched, begin, end: &end, now, tick: tl.tick };
-        // the particles with a pair kicked now: the exchange's output is kept for them only
-        let members: Vec<u32> = (0..n as u32)
-            .into_par_iter()
-            .filter(|&x| active[x as usize] || touched[x as usize].load(Ordering::Relaxed))
-            .collect();
-        let mut ex = vec![Exchange::default(); members.len()];
-        let work = Work { groups: &self.groups, active: Some(active), limiter: None, reuse_search: true };
-        self.passes.exchange(&work, &pc, &members, &mut ex);
         let tl = *tl;
-        // the energy each particle's kick booked to u (mass x energy / mass), summed below in
-        // index order: the same sum for any thread count
-        let booked: Vec<f64> = self
-            .particles
-            .par_iter_mut()
-            .zip(self.clocks.par_iter_mut())
-            .zip(active.par_iter())
-            .zip(touched.par_iter())
-            .enumerate()
-            .map(|(x, (((p, c), &a), t))| {
-                if !a && !t.load(Ordering::Relaxed) {
-                    return 0.0; // no pair of it kicked now
-                }
-                let Ok(slot) = members.binary_search(&(x as u32)) else {
-                    unreachable!("particle {x} is active or touched, so a member")
-                };
-                let e = &ex[slot];
-                let mut booked = 0.0;
-                c.v_half += e.dv_close + e.dv_open;
+        // each kicked particle's kicks applied as the exchange finds them (no buffer of them: it
+        // held 17 MB at 56^3 in 3D, heaptrack), returning the energy its kick booked to u (mass
+        // x energy / mass), summed below in index order: the same sum for any thread count
+        let apply = |x: usize, p: &mut Particle<V>, c: &mut Clock<V>, e: &Exchange<V>| -> f64 {
+            let a = active[x];
+            let mut booked = 0.0;
+            c.v_half += e.dv_close + e.dv_open;
+            if energy {
+                c.u_half += e.du_close + e.du_open;
+            }
+            if energy && !a {
+                // what this tick's evaluation saw: its predicted velocity
+                c.work += p.vel.dot(e.dv_close + e.dv_open);
+            }
+            if a {
+                // the full velocity has every earlier opening half (in v_half); the pairs
+                // on shorter clocks kick it themselves: the prediction ramps with their rate
+                let own_open = 0.5 * tl.span(c.end - now);
+                p.vel += e.dv_close;
+                c.pending_dv = e.dv_open + e.acc_fine * own_open;
+                c.drift_acc -= e.acc_fine;
                 if energy {
-                    c.u_half += e.du_close + e.du_open;
+                    p.u += e.du_close;
+                    c.pending_du = e.du_open + e.dudt_fine * own_open;
+                    c.drift_dudt -= e.dudt_fine;
+                    // the step's kicks changed |v|^2/2 by what they did, not by the work
+                    // v_seen . dv that the pair terms' du/dt paid for: the difference goes
+                    // to u, so that kinetic plus internal energy is conserved pair by pair
+                    let seen = c.v_seen;
+                    let work = c.work + seen.dot(e.dv_close);
+                    let kinetic = 0.5 * p.vel.norm2();
+                    let fix = work - (kinetic - c.kinetic);
+                    p.u += fix;
+                    c.u_half += fix;
+                    booked = p.mass * fix;
+                    c.kinetic = kinetic;
+                    c.work = seen.dot(e.dv_open + p.acc * own_open);
                 }
-                if energy && !a {
-                    // what this tick's evaluation saw: its predicted velocity
-                    c.work += p.vel.dot(e.dv_close + e.dv_open);
+            } else {
+                // the pairs' true kicks since their last replace the ramp that predicted them
+                let ramped = tl.span(now - c.fine_since);
+                p.vel += e.dv_close + c.pending_dv - c.fine_acc * ramped;
+                c.pending_dv = e.dv_open;
+                if energy {
+                    p.u += e.du_close + c.pending_du - c.fine_dudt * ramped;
+                    c.pending_du = e.du_open;
                 }
-                if a {
-                    // the full velocity has every earlier opening half (in v_half); the pairs
-                    // on shorter clocks kick it themselves: the prediction ramps with their rate
-                    let own_open = 0.5 * tl.span(c.end - now);
-                    p.vel += e.dv_close;
-                    c.pending_dv = e.dv_open + e.acc_fine * own_open;
-                    c.drift_acc -= e.acc_fine;
-                    if energy {
-                        p.u += e.du_close;
-                        c.pending_du = e.du_open + e.dudt_fine * own_open;
-                        c.drift_dudt -= e.dudt_fine;
-                        // the step's kicks changed |v|^2/2 by what they did, not by the work
-                        // v_seen . dv that the pair terms' du/dt paid for: the difference goes
-                        // to u, so that kinetic plus internal energy is conserved pair by pair
-                        let seen = c.v_seen;
-                        let work = c.work + seen.dot(e.dv_close);
-                        let kinetic = 0.5 * p.vel.norm2();
-                        let fix = work - (kinetic - c.kinetic);
-                        p.u += fix;
-                        c.u_half += fix;
-                        booked = p.mass * fix;
-                        c.kinetic = kinetic;
-                        c.work = seen.dot(e.dv_open + p.acc * own_open);
-                    }
-                } else {
-                    // the pairs' true kicks since their last replace the ramp that predicted them
-                    let ramped = tl.span(now - c.fine_since);
-                    p.vel += e.dv_close + c.pending_dv - c.fine_acc * ramped;
-                    c.pending_dv = e.dv_open;
-                    if energy {
-                        p.u += e.du_close + c.pending_du - c.fine_dudt * ramped;
-                        c.pending_du = e.du_open;
-                    }
-                }
-                c.fine_acc = e.acc_fine;
-                c.fine_dudt = e.dudt_fine;
-                c.fine_since = now;
-                booked
-            })
-            .collect();
+            }
+            c.fine_acc = e.acc_fine;
+            c.fine_dudt = e.dudt_fine;
+            c.fine_since = now;
+            booked
+        };
+        let mut booked = vec![0.0; n];
+        self.passes.exchange(&pc, &mut self.particles, &mut self.clocks, &apply, &mut booked);
         if energy {
             self.booked += booked.iter().sum::<f64>();
         }
@@ -338,6 +320,35 @@ mod tests {
         let (p, q) = (&sim.particles[i], &sim.particles[j]);
         let r = (p.pos - q.pos).norm2().sqrt();
         r < 2.0 * p.h.max(q.h) * 1.05
+    }
+
+    /// The state after `steps` individual steps of sedov-2d at 1024 particles (free space or
+    /// its periodic box) with the force passes recording their pairs up to active `fraction`.
+    fn sedov_2d_after(steps: usize, periodic: bool, fraction: f64) -> Vec<[u64; 6]> {
+        let mut scene = preset("sedov-2d").expect("preset").with_particles(1024).expect("rescale");
+        scene.physics.stepping = Stepping::Individual { dt_max: None };
+        if periodic {
+            scene.boundary = crate::scene::Boundary::Periodic { lo: Vec::new(), hi: Vec::new() };
+        }
+        let mut sim = Simulation::<DVec2>::new(&scene, &RunOptions::default()).expect("build");
+        sim.passes.set_record_fraction(fraction);
+        for _ in 0..steps {
+            sim.step_individual().expect("step");
+        }
+        sim.particles.iter().map(|p| [p.pos.x, p.pos.y, p.vel.x, p.vel.y, p.u, p.h].map(f64::to_bits)).collect()
+    }
+
+    /// The pair exchange walks the pairs a sparse force pass recorded, and tests a busy pass's
+    /// candidate lists again (the inactive partners through the groups whose lists hold them):
+    /// the two must kick the same pairs in the same order, so a run recording at every activity
+    /// and one never recording are bitwise the same.
+    #[test]
+    fn recorded_pairs_and_candidate_lists_kick_the_same_pairs() {
+        for periodic in [false, true] {
+            let (recorded, tested) = (sedov_2d_after(60, periodic, 1.0), sedov_2d_after(60, periodic, 0.0));
+            let differ = recorded.iter().zip(&tested).filter(|(a, b)| a != b).count();
+            assert_eq!(differ, 0, "periodic {periodic}: {differ} particles differ");
+        }
     }
 
     #[test]

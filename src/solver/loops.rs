@@ -17,11 +17,14 @@ use crate::domain::Domain;
 use crate::frame::Column;
 use crate::kernel::{Kernel, Scale};
 use crate::neighbours::groups::{active_groups, split_groups};
+use crate::neighbours::runs::Runs;
 use crate::neighbours::search::{Scratch, Search};
 use crate::neighbours::{NeighbourMethod, Point};
 use crate::particles::{Particle, permute};
 use crate::physics::scheme::{DensitySum, Scheme, SchemeVisitor, Smoothing, TimestepFactors};
 use crate::smoothing;
+
+use super::timebins::Clock;
 
 /// What the solver asks of a scheme, whatever its type.
 pub(crate) trait Passes<V: Point>: Send {
@@ -51,12 +54,23 @@ pub(crate) trait Passes<V: Point>: Send {
     fn timesteps(&self, parts: &[Particle<V>], active: &[bool], c: &TimestepFactors, out: &mut [f64]);
     /// The smallest timestep any particle allows, and that particle's index.
     fn timestep(&self, parts: &[Particle<V>], c: &TimestepFactors) -> (f64, usize);
-    /// Individual stepping's pair exchange after the force pass of `work` and the new steps
-    /// (see [`Exchange`]): into `out`, one entry for each of `members` (the particles that are
-    /// active or touched, ascending), in their order.
-    fn exchange(&self, work: &Work<'_>, clocks: &PairClocks<'_>, members: &[u32], out: &mut [Exchange<V>]);
+    /// Individual stepping's pair exchange after the last force pass and the new steps
+    /// (see [`Exchange`]): for each particle x that is active or touched, `booked[x] =
+    /// apply(x, particle x, clock x, its exchange)`; the others are left as they are.
+    fn exchange(
+        &mut self,
+        clocks: &PairClocks<'_>,
+        parts: &mut [Particle<V>],
+        state: &mut [Clock<V>],
+        apply: &Apply<'_, V>,
+        booked: &mut [f64],
+    );
     /// Reorders the scheme's fields as the particles were (new k = old `perm[k]`).
     fn permute(&mut self, perm: &[usize]);
+    /// Sets the active fraction up to which a force pass records its pairs (tests: 0 never
+    /// records, 1 always does).
+    #[cfg(test)]
+    fn set_record_fraction(&mut self, fraction: f64);
     /// The scheme's own fields, for a frame.
     fn columns(&self) -> Vec<Column>;
     /// The scheme's per-particle fields, encoded (for a checkpoint).
@@ -91,6 +105,8 @@ pub(crate) struct Runner<V: Point, S: Scheme<V>> {
     pass_groups: Vec<Range<usize>>,
     /// The pair candidates the density pass found for the force pass after it.
     shared: SharedCandidates,
+    /// [`RECORD_ACTIVE_FRACTION`] (a field, so that a test can move it).
+    record_fraction: f64,
     _dim: std::marker::PhantomData<V>,
 }
 
@@ -104,10 +120,11 @@ pub(crate) struct Runner<V: Point, S: Scheme<V>> {
 /// Measured in the commit that added this.
 #[derive(Debug, Default)]
 struct SharedCandidates {
-    /// Each group's candidates, ascending: one allocation of the exact length a group,
-    /// freed after the force pass (growing vectors kept between passes held +90 MB at 56^3 in
-    /// 3D, and freed ones +70 MB of glibc's arenas, measured).
-    lists: Vec<Box<[u32]>>,
+    /// Each group's candidates, ascending, as runs of consecutive indices: one allocation of
+    /// the exact length a group, freed after the force pass or its exchange (growing vectors
+    /// kept between passes held +90 MB at 56^3 in 3D, and freed ones +70 MB of glibc's
+    /// arenas, measured).
+    lists: Vec<Runs>,
     /// Each group's largest search radius in the density pass (length; -1 for a group
     /// with no active member).
     reach: Vec<f64>,
@@ -131,7 +148,8 @@ struct GroupPairs {
 
 /// The pairs are recorded only when at most this fraction of the particles is active: a pass
 /// with every particle active would hold every pair (tens of MB at 10^5 particles); the
-/// exchange searches again then.
+/// exchange tests the pass's candidates again then ([`Partners::Candidates`]; searching again
+/// instead measured 4% slower on sedov-3d at 32^3 and 56^3).
 const RECORD_ACTIVE_FRACTION: f64 = 0.25;
 
 /// Every particle as a force pass saw it: the pair exchange after it evaluates the same pairs
@@ -141,9 +159,24 @@ struct ForceView<V, N> {
     nbr: Vec<N>,
     /// The supports (length); their squares are recomputed (the same bits as the pass's).
     support: Vec<f64>,
-    /// Whether the pass recorded its pairs ([`GroupPairs`]).
-    recorded: bool,
+    /// Where the exchange finds the pass's pairs.
+    partners: Partners,
 }
+
+/// How the pair exchange after a force pass finds that pass's pairs.
+enum Partners {
+    /// The pass recorded them ([`GroupPairs`], in `Runner::pairs`): a sparse pass.
+    Recorded,
+    /// Each pass group's candidates, as the pass tested them (ascending): a busy pass. The
+    /// exchange tests them again, bit for bit as the pass did. The pass had these lists anyway
+    /// (41 MB of them at the busiest pass of sedov-3d at 56^3, heaptrack): recording its pairs
+    /// too would add every pair, 4 B each, to that peak.
+    Candidates(Vec<Runs>),
+}
+
+/// What the solver does with a particle's [`Exchange`] (its kicks, on its clock), returning the
+/// energy booked ([`Passes::exchange`]).
+pub(crate) type Apply<'a, V> = dyn Fn(usize, &mut Particle<V>, &mut Clock<V>, &Exchange<V>) -> f64 + Sync + 'a;
 
 /// Builds the [`Runner`] of whatever scheme it is handed, in `.0`, the domain.
 pub(crate) struct MakeRunner<V>(pub Domain<V>);
@@ -161,6 +194,7 @@ impl<V: Point> SchemeVisitor<V> for MakeRunner<V> {
             pairs: Vec::new(),
             pass_groups: Vec::new(),
             shared: SharedCandidates::default(),
+            record_fraction: RECORD_ACTIVE_FRACTION,
             _dim: std::marker::PhantomData,
         })
     }
@@ -287,17 +321,37 @@ const REBUILD_DRIFT: f64 = 0.25;
 /// rebuilt even if little has moved, so that the build cost stays a small part of the work.
 const REBUILD_SERVED: usize = 2;
 
-/// For each group (covering the indices in order), the range of `members` (ascending indices)
-/// that fall in it: the groups' slices of an output kept for the members only.
-fn member_ranges(members: &[u32], groups: &[Range<usize>]) -> Vec<Range<usize>> {
-    groups
-        .iter()
-        .map(|g| {
-            let lo = members.partition_point(|&m| (m as usize) < g.start);
-            let hi = members.partition_point(|&m| (m as usize) < g.end);
-            lo..hi
-        })
-        .collect()
+/// The transpose of `rows()` (each a source id and the ascending indices it lists) restricted
+/// to the indices `keep` accepts: for each index x < n, the sources listing it, in the order
+/// of `rows()`, as `from[start[x]..start[x + 1]]`.
+fn transpose<R: Iterator<Item = (u32, I)>, I: IntoIterator<Item = u32>>(
+    n: usize,
+    rows: impl Fn() -> R,
+    keep: impl Fn(usize) -> bool,
+) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; n + 1];
+    for (_, row) in rows() {
+        for x in row {
+            if keep(x as usize) {
+                start[x as usize + 1] += 1;
+            }
+        }
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut from = vec![0u32; start[n] as usize];
+    for (source, row) in rows() {
+        for x in row {
+            if keep(x as usize) {
+                let f = &mut fill[x as usize];
+                from[*f as usize] = source;
+                *f += 1;
+            }
+        }
+    }
+    (start, from)
 }
 
 /// The bounding sphere (centre, radius) of the active members of a group, and the largest of
@@ -426,7 +480,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         drop(now);
         let shared = &mut self.shared;
         shared.smax = search.class_supports().iter().map(|s| s * SHARE_SLACK).collect();
-        shared.lists.resize_with(work.groups.len(), Box::default);
+        shared.lists.resize_with(work.groups.len(), Runs::default);
         shared.reach.clear();
         shared.reach.resize(work.groups.len(), -1.0);
         let class_smax = &shared.smax[..];
@@ -453,7 +507,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     note_reach(domain, widest, half + r_max);
                     // the pair candidates: a superset of the gather within half + r_max
                     search.pairs_within_supports(&mut b.scratch, &center, half, r_max, class_smax, &mut b.candidates);
-                    *list = b.candidates.as_slice().into();
+                    *list = Runs::encode(&b.candidates);
                     *list_reach = r_max;
                     gather_beside(domain, center, &b.candidates, pos, |j| mass[j], &mut b.cpos, &mut b.cval);
                     for (k, i) in g.clone().enumerate() {
@@ -564,27 +618,35 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let support: Vec<f64> = parts.par_iter().map(|p| K::<V, S>::SUPPORT * p.h).collect();
         search.refresh_supports(&support);
         // the density pass's candidates serve while every class's support is within what it
-        // asked (the lists are freed after each force pass, so only a density pass's are here)
+        // asked (the lists move out of `shared` at each force pass, so only a density pass's
+        // are here)
+        let share = self.shared.lists.len() == work.groups.len()
+            && search.class_supports().iter().zip(&self.shared.smax).all(|(s, asked)| s <= asked);
+        let mut lists = std::mem::take(&mut self.shared.lists);
+        if !share {
+            lists.clear();
+        }
+        lists.resize_with(work.groups.len(), Runs::default);
         let shared = &self.shared;
-        let share = shared.lists.len() == work.groups.len()
-            && search.class_supports().iter().zip(&shared.smax).all(|(s, asked)| s <= asked);
         let search = &*search;
         let (domain, widest) = (&self.domain, &self.widest);
         let class_smax = search.largest_support();
         let limiter = work.limiter.as_ref();
         let n = parts.len();
         let active = work.active.map_or(n, |a| a.iter().filter(|&&x| x).count());
-        let record = limiter.is_some() && active as f64 <= RECORD_ACTIVE_FRACTION * n as f64;
+        let record = limiter.is_some() && active as f64 <= self.record_fraction * n as f64;
+        // a busy pass of individual stepping keeps every group's candidates for its exchange
+        let keep = work.reuse_search && !record;
         self.pairs.resize_with(work.groups.len(), GroupPairs::default);
         split_groups(parts, work.groups)
             .into_par_iter()
             .zip(split_groups(&mut self.extra, work.groups))
             .zip(work.groups.par_iter())
-            .zip(self.pairs.par_iter_mut())
+            .zip(self.pairs.par_iter_mut().zip(lists.par_iter_mut()))
             .enumerate()
             .for_each_init(
                 || Buffers::new(search),
-                |b, (gi, (((gp, gx), g), slot))| {
+                |b, (gi, (((gp, gx), g), (slot, list)))| {
                     slot.lens.clear();
                     slot.idx.clear();
                     let mut slot = record.then_some(slot);
@@ -593,12 +655,15 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         return;
                     };
                     note_reach(domain, widest, half + s_max.max(class_smax));
-                    let candidates: &[u32] = if share && s_max <= shared.reach[gi] {
-                        &shared.lists[gi]
+                    if share && s_max <= shared.reach[gi] {
+                        list.decode_into(&mut b.candidates);
                     } else {
                         search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
-                        &b.candidates
-                    };
+                        if keep {
+                            *list = Runs::encode(&b.candidates);
+                        }
+                    }
+                    let candidates = &b.candidates[..];
                     gather_beside(
                         domain,
                         center,
@@ -662,9 +727,13 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     }
                 },
             );
-        // the lists served: freed
-        self.shared.lists.clear();
-        self.last = work.reuse_search.then_some(ForceView { pos: kept_pos, nbr, support, recorded: record });
+        let partners = if keep {
+            Partners::Candidates(lists)
+        } else {
+            drop(lists); // served
+            Partners::Recorded
+        };
+        self.last = work.reuse_search.then_some(ForceView { pos: kept_pos, nbr, support, partners });
     }
 }
 
@@ -769,13 +838,22 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         best
     }
 
-    fn exchange(&self, work: &Work<'_>, clocks: &PairClocks<'_>, members: &[u32], out: &mut [Exchange<V>]) {
-        let (Some(cache), Some(view)) = (&self.cache, &self.last) else {
+    fn exchange(
+        &mut self,
+        clocks: &PairClocks<'_>,
+        parts: &mut [Particle<V>],
+        state: &mut [Clock<V>],
+        apply: &Apply<'_, V>,
+        booked: &mut [f64],
+    ) {
+        // the view serves this exchange only: dropped at its end, so that its lists and copies
+        // are not held between steps (where frames and snapshots are made)
+        let Some(view) = self.last.take() else {
             unreachable!("the pair exchange follows a force pass of individual stepping")
         };
-        let ForceView { pos, nbr, support, recorded } = view;
+        let ForceView { pos, nbr, support, partners } = &view;
         let scheme = &self.scheme;
-        let (domain, widest) = (&self.domain, &self.widest);
+        let domain = &self.domain;
         let PairClocks { active, touched, begin, end, now, tick } = *clocks;
         let member = |i: usize| active[i] || touched[i].load(Ordering::Relaxed);
         // the kicks of pair (x, y) on x, added to `e` (see `Exchange`)
@@ -802,50 +880,35 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                 e.dudt_fine += dudt;
             }
         };
-        if *recorded {
-            // the inactive partners' side: every active y whose recorded pairs hold x, in
-            // ascending y (the groups cover the indices in order)
-            let n = pos.len();
-            let mut start = vec![0u32; n + 1];
-            let groups = &self.pass_groups;
-            let rows = || {
-                groups.iter().zip(&self.pairs).flat_map(|(g, r)| {
-                    let mut at = 0usize;
-                    g.clone().filter(|&y| active[y]).zip(r.lens.iter()).map(move |(y, &len)| {
-                        let row = &r.idx[at..at + len as usize];
-                        at += len as usize;
-                        (y, row)
+        // the pass's groups, which its pairs follow; each kicked particle is applied in its own
+        let groups = &self.pass_groups;
+        let n = pos.len();
+        let split = |parts, state, booked| {
+            split_groups(parts, groups)
+                .into_par_iter()
+                .zip(split_groups(state, groups))
+                .zip(split_groups(booked, groups))
+                .zip(groups.par_iter())
+        };
+        match partners {
+            Partners::Recorded => {
+                // an active member's partners are its row; an inactive one's, every active y
+                // whose row holds it, ascending (the groups cover the indices in order)
+                let rows = || {
+                    groups.iter().zip(&self.pairs).flat_map(|(g, r)| {
+                        let mut at = 0usize;
+                        g.clone().filter(|&y| active[y]).zip(r.lens.iter()).map(move |(y, &len)| {
+                            let row = &r.idx[at..at + len as usize];
+                            at += len as usize;
+                            (y as u32, row.iter().copied())
+                        })
                     })
-                })
-            };
-            for (_, row) in rows() {
-                for &x in row {
-                    if !active[x as usize] {
-                        start[x as usize + 1] += 1;
-                    }
-                }
-            }
-            for k in 0..n {
-                start[k + 1] += start[k];
-            }
-            let mut fill = start.clone();
-            let mut from = vec![0u32; start[n] as usize];
-            for (y, row) in rows() {
-                for &x in row {
-                    if !active[x as usize] {
-                        let f = &mut fill[x as usize];
-                        from[*f as usize] = y as u32;
-                        *f += 1;
-                    }
-                }
-            }
-            let slots = member_ranges(members, groups);
-            split_groups(out, &slots).into_par_iter().zip(groups.par_iter()).zip(self.pairs.par_iter()).for_each(
-                |((go, g), r)| {
+                };
+                let (start, from) = transpose(n, rows, |x| !active[x]);
+                split(parts, state, booked).zip(self.pairs.par_iter()).for_each(|((((gp, gc), gb), g), r)| {
                     // the offset of the next active member's row in r.idx, and its index in r.lens
                     let (mut at, mut row) = (0usize, 0usize);
-                    let mut slot = 0usize;
-                    for x in g.clone() {
+                    for (k, x) in g.clone().enumerate() {
                         if !member(x) {
                             continue; // inactive: it has no row
                         }
@@ -861,57 +924,72 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                         for &y in partners {
                             kick(&mut e, x, y as usize);
                         }
-                        go[slot] = e;
-                        slot += 1;
+                        gb[k] = apply(x, &mut gp[k], &mut gc[k], &e);
                     }
-                    debug_assert_eq!(slot, go.len(), "the members of group {g:?}");
-                },
-            );
-            return;
-        }
-        let search = &cache.search;
-        let class_smax = search.largest_support();
-        let slots = member_ranges(members, work.groups);
-        split_groups(out, &slots).into_par_iter().zip(work.groups.par_iter()).for_each_init(
-            || Buffers::new(search),
-            |b, (go, g)| {
-                let Some((center, half, s_max)) = sphere(domain, pos, g, member, |i| support[i]) else {
-                    return; // no member: nothing to write
-                };
-                note_reach(domain, widest, half + s_max.max(class_smax));
-                search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
-                // the squared supports as the force pass squares them (the same bits)
-                gather_beside(
-                    domain,
-                    center,
-                    &b.candidates,
-                    pos,
-                    |y| support[y] * support[y],
-                    &mut b.cpos,
-                    &mut b.cval,
-                );
-                let mut slot = 0usize;
-                for x in g.clone() {
-                    if !member(x) {
-                        continue;
-                    }
-                    let mut e = Exchange::default();
-                    let px = domain.near(pos[x], center);
-                    pairs_within(px, support[x] * support[x], &b.cpos, &b.cval, &mut b.hits);
-                    for &k in &b.hits {
-                        let k = k as usize;
-                        let y = b.candidates[k] as usize;
-                        if y == x || !(active[x] || active[y]) || (px - b.cpos[k]).norm2() == 0.0 {
-                            continue;
+                });
+            }
+            Partners::Candidates(lists) => {
+                // each group's centre as the pass took it: every pair test below is the pass's,
+                // on the same copies (a periodic box) and in the same order of subtraction, so
+                // that a pair is kicked on both of its particles or on neither
+                let centers: Vec<Option<V>> = groups
+                    .par_iter()
+                    .map(|g| sphere(domain, pos, g, |i| active[i], |i| support[i]).map(|(c, ..)| c))
+                    .collect();
+                // an inactive member's pairs are with the active members of the groups whose
+                // candidates hold it: those groups, ascending
+                let rows = || lists.iter().enumerate().map(|(gi, l)| (gi as u32, l.iter()));
+                let (start, from) = transpose(n, rows, |x| !active[x] && member(x));
+                let s2 = |i: usize| support[i] * support[i];
+                split(parts, state, booked).zip(lists.par_iter().zip(centers.par_iter())).for_each_init(
+                    || (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
+                    |(cand, cpos, cval, hits), ((((gp, gc), gb), g), (list, center))| {
+                        if let Some(c) = center {
+                            list.decode_into(cand);
+                            gather_beside(domain, *c, cand, pos, s2, cpos, cval);
                         }
-                        kick(&mut e, x, y);
-                    }
-                    go[slot] = e;
-                    slot += 1;
-                }
-                debug_assert_eq!(slot, go.len(), "the members of group {g:?}");
-            },
-        );
+                        for (k, x) in g.clone().enumerate() {
+                            if !member(x) {
+                                continue;
+                            }
+                            let mut e = Exchange::default();
+                            if let (true, Some(c)) = (active[x], center) {
+                                // the force pass's test of member x against its candidates
+                                let px = domain.near(pos[x], *c);
+                                pairs_within(px, s2(x), cpos, cval, hits);
+                                for &hit in hits.iter() {
+                                    let hit = hit as usize;
+                                    let y = cand[hit] as usize;
+                                    if y != x && (px - cpos[hit]).norm2() != 0.0 {
+                                        kick(&mut e, x, y);
+                                    }
+                                }
+                            } else {
+                                // the force pass's test of each active y of a source group
+                                // against candidate x, in that group's frame
+                                for &gs in &from[start[x] as usize..start[x + 1] as usize] {
+                                    let gs = gs as usize;
+                                    let Some(c) = centers[gs] else { continue };
+                                    let px = domain.near(pos[x], c);
+                                    for y in groups[gs].clone().filter(|&y| active[y]) {
+                                        let r2 = (domain.near(pos[y], c) - px).norm2();
+                                        if ((r2 < s2(y)) | (r2 < s2(x))) && r2 != 0.0 {
+                                            kick(&mut e, x, y);
+                                        }
+                                    }
+                                }
+                            }
+                            gb[k] = apply(x, &mut gp[k], &mut gc[k], &e);
+                        }
+                    },
+                );
+            }
+        }
+    }
+
+    #[cfg(test)]
+    fn set_record_fraction(&mut self, fraction: f64) {
+        self.record_fraction = fraction;
     }
 
     fn permute(&mut self, perm: &[usize]) {
