@@ -149,7 +149,7 @@ struct GroupPairs {
 /// The pairs are recorded only when at most this fraction of the particles is active: a pass
 /// with every particle active would hold every pair (tens of MB at 10^5 particles); the
 /// exchange tests the pass's candidates again then ([`Partners::Candidates`]; searching again
-/// instead measured 4% slower on sedov-3d at 32^3 and 56^3).
+/// instead measured ~4% slower on sedov-3d at 32^3 and 56^3 in one noisy session, 2 threads).
 const RECORD_ACTIVE_FRACTION: f64 = 0.25;
 
 /// Every particle as a force pass saw it: the pair exchange after it evaluates the same pairs
@@ -169,7 +169,7 @@ enum Partners {
     Recorded,
     /// Each pass group's candidates, as the pass tested them (ascending): a busy pass. The
     /// exchange tests them again, bit for bit as the pass did. The pass had these lists anyway
-    /// (41 MB of them at the busiest pass of sedov-3d at 56^3, heaptrack): recording its pairs
+    /// (16 MB of runs at the busiest pass of sedov-3d at 56^3, heaptrack): recording its pairs
     /// too would add every pair, 4 B each, to that peak.
     Candidates(Vec<Runs>),
 }
@@ -769,7 +769,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
     }
 
     fn evaluate(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, work: &Work<'_>) {
-        // the last pass's view served its exchange: free it before this pass allocates its own
+        // the exchange drops the view it served; a pass with no exchange after it leaves one
         self.last = None;
         // every drift ends here before its positions are used: bring them back into the box
         if let Domain::Periodic(b) = &self.domain {
