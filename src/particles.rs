@@ -2,7 +2,7 @@
 //! its own per-particle fields beside it, in the same order), and the Morton (Z-order) re-sort
 //! that keeps neighbours close in memory.
 
-use crate::space::Vector;
+use crate::space::{Bounds, Vector};
 
 /// The state of one particle that every scheme shares (units: simulation units). Every field is
 /// kept in a checkpoint (serde), so a field added here is restored with the rest.
@@ -56,36 +56,53 @@ pub fn morton_order<V: Vector>(pos: impl Iterator<Item = V> + Clone) -> Vec<usiz
 /// [`morton_order`] and the sorted Morton keys (`63 / d` bits a dimension, interleaved from the
 /// most significant bit), from which the octree leaves of the sorted particles follow.
 pub fn morton_sort<V: Vector>(pos: impl Iterator<Item = V> + Clone) -> (Vec<usize>, Vec<u64>) {
-    let d = V::DIM;
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in pos.clone() {
-        for k in 0..d {
-            lo[k] = lo[k].min(p.get(k));
-            hi[k] = hi[k].max(p.get(k));
-        }
-    }
-    let bits = morton_bits(d);
-    let scale = ((1u64 << bits) - 1) as f64;
-    let mut keys: Vec<(u64, u32)> = pos
-        .enumerate()
-        .map(|(i, p)| {
-            let mut key = 0u64;
-            let mut c = [0u64; 3];
-            for k in 0..d {
-                let span = (hi[k] - lo[k]).max(f64::MIN_POSITIVE);
-                c[k] = (((p.get(k) - lo[k]) / span).clamp(0.0, 1.0) * scale) as u64;
-            }
-            for b in (0..bits).rev() {
-                for ck in c.iter().take(d) {
-                    key = (key << 1) | ((ck >> b) & 1);
-                }
-            }
-            (key, i as u32)
-        })
-        .collect();
+    let frame = MortonFrame::of(pos.clone());
+    let mut keys: Vec<(u64, u32)> = pos.enumerate().map(|(i, p)| (frame.key(&p), i as u32)).collect();
     keys.sort_unstable();
     (keys.iter().map(|k| k.1 as usize).collect(), keys.iter().map(|k| k.0).collect())
+}
+
+/// The box over which Morton keys are taken ([`morton_sort`], and the leaf tree's splits).
+#[derive(Clone, Copy, Debug)]
+pub struct MortonFrame {
+    lo: [f64; 3],
+    span: [f64; 3],
+    dim: usize,
+}
+
+impl MortonFrame {
+    /// The bounding box of `pos`.
+    pub fn of<V: Vector>(pos: impl Iterator<Item = V>) -> Self {
+        let d = V::DIM;
+        let mut bounds = Bounds::<V>::default();
+        pos.for_each(|p| bounds.add(p));
+        let (lo, hi) = bounds.corners();
+        let mut span = [0.0; 3];
+        for k in 0..d {
+            span[k] = (hi[k] - lo[k]).max(f64::MIN_POSITIVE);
+        }
+        MortonFrame { lo, span, dim: d }
+    }
+
+    /// The Morton key of `p` ([`morton_bits`] bits a dimension, interleaved from the most
+    /// significant bit; positions outside the box clamp to its faces).
+    #[inline]
+    pub fn key<V: Vector>(&self, p: &V) -> u64 {
+        let d = self.dim;
+        let bits = morton_bits(d);
+        let scale = ((1u64 << bits) - 1) as f64;
+        let mut c = [0u64; 3];
+        for k in 0..d {
+            c[k] = (((p.get(k) - self.lo[k]) / self.span[k]).clamp(0.0, 1.0) * scale) as u64;
+        }
+        let mut key = 0u64;
+        for b in (0..bits).rev() {
+            for ck in c.iter().take(d) {
+                key = (key << 1) | ((ck >> b) & 1);
+            }
+        }
+        key
+    }
 }
 
 /// Bits of a Morton key a dimension, in `d` dimensions.

@@ -247,6 +247,12 @@ impl<V: Vector> Bounds<V> {
         d2
     }
 
+    /// The lowest and highest corner (each coordinate's minimum and maximum; infinite for an
+    /// empty box, unused coordinates of fewer than 3 dimensions too).
+    pub fn corners(&self) -> ([f64; 3], [f64; 3]) {
+        (self.lo, self.hi)
+    }
+
     /// The squared half-diagonal (length^2).
     pub fn half_diagonal2(&self) -> f64 {
         (0..V::DIM).map(|k| (0.5 * (self.hi[k] - self.lo[k])).powi(2)).fold(0.0, |a, x| a + x)

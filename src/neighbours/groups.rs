@@ -47,16 +47,20 @@ fn split(
     }
 }
 
-/// Groups of the active particles of one pass of individual stepping: consecutive `leaves`
-/// (in index order, covering every index) merged while the merged group's active members number
-/// at most `max` and their bounding box's half-diagonal stays within `spread` times the largest
-/// `reach` among them. A leaf with one active member out of eight would otherwise pay a whole
-/// candidate query for it; inactive leaves join the group before them (the loops skip their
-/// members). The ranges cover every index in order. No result depends on the grouping (every
-/// pair test is exact and the candidates are sorted), only the number of queries.
+/// Groups of the active particles of one pass (`active(i)`; every particle under global
+/// stepping): consecutive `leaves` (in index order, covering every index) merged while the
+/// merged group's active members number at most `max` and their bounding box's half-diagonal
+/// stays within `spread` times the largest `reach` among them. A leaf with one active member out
+/// of eight would otherwise pay a whole candidate query for it, and the octree leaves of a
+/// lattice hold ~3 particles however large `max` is (the lattice does not align with the
+/// octree's cells: 16,252 leaves for 51,104 particles of a ball, counted in a Python model);
+/// inactive leaves join the group before them (the loops skip their members). The ranges cover
+/// every index in order. No result depends on the grouping in free space (every pair test is
+/// exact and the candidates are sorted), only the number of queries; in a periodic box a
+/// group's frame (its centre's copies) rounds the separations.
 pub fn active_groups<V: Vector>(
     leaves: &[Range<usize>],
-    active: &[bool],
+    active: impl Fn(usize) -> bool,
     pos: &[V],
     reach: &[f64],
     max: usize,
@@ -72,7 +76,7 @@ pub fn active_groups<V: Vector>(
         let mut lb = Bounds::default();
         let (mut lcount, mut lr) = (0usize, 0.0f64);
         for i in leaf.clone() {
-            if !active[i] {
+            if !active(i) {
                 continue;
             }
             lcount += 1;
@@ -96,7 +100,7 @@ pub fn active_groups<V: Vector>(
         count = lcount;
         (bounds, r_max) = (lb, lr);
     }
-    let n = active.len();
+    let n = pos.len();
     if n > 0 {
         out.push(start..n);
     }
@@ -180,7 +184,7 @@ mod tests {
         // one particle in seven active, each reaching 3 spacings
         let active: Vec<bool> = (0..2000).map(|i| i % 7 == 0).collect();
         let reach = vec![3.0; 2000];
-        let g = active_groups(&leaves, &active, &pos, &reach, 16, 0.5);
+        let g = active_groups(&leaves, |i| active[i], &pos, &reach, 16, 0.5);
         assert_eq!(g.first().map(|r| r.start), Some(0));
         assert_eq!(g.last().map(|r| r.end), Some(2000));
         for w in g.windows(2) {
@@ -203,8 +207,8 @@ mod tests {
             assert!(one_leaf || half2.sqrt() <= 1.5, "{r:?}: half-diagonal {}", half2.sqrt());
         }
         // none active: one group; all active: the leaves
-        assert_eq!(active_groups(&leaves, &[false; 2000], &pos, &reach, 16, 0.5), vec![0..2000]);
-        assert_eq!(active_groups(&leaves, &[true; 2000], &pos, &reach, 1, 0.5), leaves);
+        assert_eq!(active_groups(&leaves, |_| false, &pos, &reach, 16, 0.5), vec![0..2000]);
+        assert_eq!(active_groups(&leaves, |_| true, &pos, &reach, 1, 0.5), leaves);
     }
 
     #[test]

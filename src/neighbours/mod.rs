@@ -2,13 +2,15 @@
 //!
 //! The solver's loops use [`search::Search`]: one query per group of Morton-adjacent particles
 //! ([`groups`]) returns a superset that the loops test exactly, with the scatter side found
-//! through support classes. Three interchangeable indexes serve it: the kiddo kd-tree (default),
-//! a cell list (the original study's "compartmentalised" search), and none (brute force, the
+//! through support classes. Three interchangeable indexes serve it: a tree over index ranges of
+//! the Morton-ordered particles ([`leaf_tree`], the `kdtree` method and the default), a cell list
+//! a class (the original study's "compartmentalised" search), and none (brute force, the
 //! reference). Every candidate list is sorted by index and every test is exact, so the physics is
 //! bitwise identical whichever is used.
 //!
-//! Per-particle lists in compressed sparse rows ([`gather`], [`NeighbourList`]) remain for the
-//! initial smoothing-length iteration and as the reference the tests compare with: the gather
+//! Per-particle lists in compressed sparse rows ([`gather`], [`NeighbourList`]; by the kiddo
+//! kd-tree for the `kdtree` method, an index independent of the group search's) remain as the
+//! reference the tests compare with: the gather
 //! list of particle i holds every j with |r_i - r_j| < radius_i (i itself included);
 //! [`NeighbourList::symmetrised`] adds the scatter side (every j whose radius_j reaches i).
 
@@ -16,6 +18,7 @@ pub mod brute;
 pub mod cells;
 pub mod groups;
 pub mod kdtree;
+pub mod leaf_tree;
 pub mod runs;
 pub mod search;
 
@@ -35,7 +38,8 @@ impl<V: Vector + KdPoint> Point for V {}
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum NeighbourMethod {
-    /// kiddo kd-tree, rebuilt every step.
+    /// A tree: the groups' search by [`leaf_tree`] (rebuilt every step, or reused within its
+    /// drift bound under individual stepping), the per-particle lists by the kiddo kd-tree.
     #[default]
     Kdtree,
     /// Uniform cell list ("compartmentalised", as in the original study).

@@ -2,8 +2,9 @@
 //! neighbour of some member of a group, a superset that the loops then test exactly.
 //!
 //! Particles are split into support classes (support radius within a factor 2^(1/2) of each other,
-//! the largest supports in the last class), each indexed by the chosen method (kiddo kd-tree, a cell
-//! list, or none for brute force). A group asks
+//! the largest supports in the last class). The `kdtree` method indexes them all in one
+//! [`LeafTree`] (a bounding-box tree over index ranges whose nodes know the largest class they
+//! hold); `cells` gives each class a cell list, and `brute` none. A group asks
 //! - for the gather side: every j within `radius` of a point (its members' bounding sphere plus
 //!   their largest support, with a margin for the smoothing-length solve);
 //! - for the force side (pairs within either support): every j of class k within the sphere plus
@@ -22,7 +23,7 @@
 //! exact tests then use the minimum image. The drift bound is then a bound on the minimum-image
 //! distance moved, so a particle that wrapped across a face since the build is still found.
 
-use super::kdtree::KdPoint;
+use super::leaf_tree::LeafTree;
 use super::{NeighbourMethod, Point};
 use crate::domain::Domain;
 use crate::space::Bounds;
@@ -127,17 +128,15 @@ impl Grid {
     }
 }
 
-/// How one class is indexed.
+/// How the particles are indexed.
 enum Index<V: Point> {
-    /// kiddo kd-tree over the members' positions (None for an empty class).
-    Tree(Option<<V as KdPoint>::Tree>),
-    /// A cell list.
-    Cells(Grid),
-    /// No index: every member is a candidate (brute force).
-    All,
+    /// One tree over every class (the `kdtree` method).
+    Tree(LeafTree<V>),
+    /// An index a class (the `cells` and `brute` methods).
+    Classes(Vec<Class<V>>),
 }
 
-/// One support class.
+/// One support class of the `cells` and `brute` methods.
 struct Class<V: Point> {
     /// Global indices of the members, ascending.
     members: Vec<u32>,
@@ -146,15 +145,15 @@ struct Class<V: Point> {
     /// Their bounding box: a query whose sphere misses it has no candidate in the class (most
     /// classes of a blast lie in one part of it), and skips the index.
     bounds: Bounds<V>,
-    /// The largest current support radius of a member (length).
-    smax: f64,
-    index: Index<V>,
+    /// The cell list, or None for brute force (every member a candidate).
+    grid: Option<Grid>,
 }
 
-/// Per-thread query state (kiddo's query stacks, one a class, and the sort's buffer).
+/// Per-thread query state (the tree's stack and the sort's buffer).
 pub struct Scratch<V: Point> {
-    stacks: Vec<Option<<V as KdPoint>::Scratch>>,
+    stack: Vec<u32>,
     sort: Vec<u32>,
+    _dim: std::marker::PhantomData<V>,
 }
 
 /// Sorts indices ascending (duplicates kept: a periodic box's queries can find one twice): an
@@ -194,8 +193,10 @@ pub fn sort_indices(v: &mut Vec<u32>, tmp: &mut Vec<u32>) {
 
 /// The candidate search (see the module documentation).
 pub struct Search<V: Point> {
-    classes: Vec<Class<V>>,
+    index: Index<V>,
     class_of: Vec<u8>,
+    /// Each class's largest current support (length).
+    smax: Vec<f64>,
     drift: f64,
     domain: Domain<V>,
 }
@@ -204,10 +205,9 @@ impl<V: Point> Search<V> {
     /// Indexes `pos` with `method`, the particles split into classes by their support radius
     /// `support` (the same length as `pos`).
     pub fn build(method: NeighbourMethod, pos: &[V], support: &[f64]) -> Self {
-        let n = pos.len();
         let smin = support.iter().copied().filter(|s| *s > 0.0).fold(f64::INFINITY, f64::min);
         let class_of: Vec<u8> = if method == NeighbourMethod::Brute || !smin.is_finite() {
-            vec![0; n]
+            vec![0; pos.len()]
         } else {
             support
                 .iter()
@@ -218,25 +218,28 @@ impl<V: Point> Search<V> {
                 .collect()
         };
         let count = class_of.iter().map(|&c| c as usize + 1).max().unwrap_or(0);
-        let mut members: Vec<Vec<u32>> = vec![Vec::new(); count];
-        for (i, &c) in class_of.iter().enumerate() {
-            members[c as usize].push(i as u32);
-        }
-        let classes = members
-            .into_iter()
-            .map(|members| {
-                let cpos: Vec<V> = members.iter().map(|&j| pos[j as usize]).collect();
-                let smax = members.iter().map(|&j| support[j as usize]).fold(0.0, f64::max);
-                let index = match method {
-                    NeighbourMethod::Kdtree => Index::Tree(V::build_tree(&cpos)),
-                    NeighbourMethod::Cells => Index::Cells(Grid::new(&cpos, smax)),
-                    NeighbourMethod::Brute => Index::All,
-                };
-                let bounds = Bounds::of(&cpos);
-                Class { members, pos: cpos, bounds, smax, index }
-            })
-            .collect();
-        Search { classes, class_of, drift: 0.0, domain: Domain::Free }
+        let smax = class_maxima(&class_of, support, count);
+        let index = match method {
+            NeighbourMethod::Kdtree => Index::Tree(LeafTree::build(pos, &class_of)),
+            NeighbourMethod::Cells | NeighbourMethod::Brute => {
+                let mut members: Vec<Vec<u32>> = vec![Vec::new(); count];
+                for (i, &c) in class_of.iter().enumerate() {
+                    members[c as usize].push(i as u32);
+                }
+                let classes = members
+                    .into_iter()
+                    .zip(&smax)
+                    .map(|(members, &smax)| {
+                        let cpos: Vec<V> = members.iter().map(|&j| pos[j as usize]).collect();
+                        let grid = (method == NeighbourMethod::Cells).then(|| Grid::new(&cpos, smax));
+                        let bounds = Bounds::of(&cpos);
+                        Class { members, pos: cpos, bounds, grid }
+                    })
+                    .collect();
+                Index::Classes(classes)
+            }
+        };
+        Search { index, class_of, smax, drift: 0.0, domain: Domain::Free }
     }
 
     /// The same index serving queries in `domain` (built positions inside it): in a periodic
@@ -256,7 +259,7 @@ impl<V: Point> Search<V> {
     }
     /// Number of support classes.
     pub fn classes(&self) -> usize {
-        self.classes.len()
+        self.smax.len()
     }
     /// The bound on how far any particle has moved since the build (length).
     pub fn drift(&self) -> f64 {
@@ -274,102 +277,89 @@ impl<V: Point> Search<V> {
     /// Updates each class's largest support from the current supports (membership is that of
     /// the build).
     pub fn refresh_supports(&mut self, support: &[f64]) {
-        for c in &mut self.classes {
-            c.smax = c.members.iter().map(|&j| support[j as usize]).fold(0.0, f64::max);
-        }
+        self.smax = class_maxima(&self.class_of, support, self.smax.len());
     }
 
     /// The largest support of any class (length): the widest reach of a pair query beyond a
     /// group's own supports.
     pub fn largest_support(&self) -> f64 {
-        self.classes.iter().map(|c| c.smax).fold(0.0, f64::max)
+        self.smax.iter().copied().fold(0.0, f64::max)
     }
 
     /// Fresh query state for one thread.
     pub fn scratch(&self) -> Scratch<V> {
-        Scratch {
-            stacks: self
-                .classes
-                .iter()
-                .map(|c| match &c.index {
-                    Index::Tree(Some(t)) => Some(V::new_scratch(t)),
-                    _ => None,
-                })
-                .collect(),
-            sort: Vec::new(),
+        Scratch { stack: Vec::new(), sort: Vec::new(), _dim: std::marker::PhantomData }
+    }
+
+    /// Every particle j whose build position is within `reach(class of j)` (+ the drift bound)
+    /// of `center`, sorted by index, into `out` (cleared).
+    fn query(&self, scratch: &mut Scratch<V>, center: &V, reach: impl Fn(usize) -> f64, out: &mut Vec<u32>) {
+        out.clear();
+        let n = self.smax.len();
+        match &self.index {
+            Index::Tree(tree) => {
+                let mut r2 = [0.0f64; MAX_CLASSES];
+                let mut r_max = 0.0f64;
+                for (k, r2k) in r2.iter_mut().enumerate().take(n) {
+                    let r = reach(k) + self.drift;
+                    // the same hair wider as the cell list asks (rounding of the distances)
+                    *r2k = r * r * (1.0 + 1e-9);
+                    r_max = r_max.max(r);
+                }
+                let Scratch { stack, sort, .. } = scratch;
+                if !self.domain.is_periodic() {
+                    // the leaves come in index order: already sorted
+                    tree.within(center, &r2[..n], &self.class_of, stack, out);
+                    return;
+                }
+                self.domain.images(*center, r_max * (1.0 + 1e-9), |c| {
+                    tree.within(&c, &r2[..n], &self.class_of, stack, out);
+                });
+                sort_indices(out, sort);
+            }
+            Index::Classes(classes) => {
+                for (k, c) in classes.iter().enumerate() {
+                    self.class_within(c, center, reach(k), out);
+                }
+                sort_indices(out, &mut scratch.sort);
+            }
+        }
+        if self.domain.is_periodic() {
+            // a periodic box's copies of the query sphere can find one particle twice
+            out.dedup();
         }
     }
 
-    /// Every particle of class `k` whose build position is within `r` (+ the drift bound) of
+    /// Every member of class `c` whose build position is within `r` (+ the drift bound) of
     /// `center`, appended to `out` (unsorted).
-    fn class_within(&self, k: usize, scratch: &mut Scratch<V>, center: &V, r: f64, out: &mut Vec<u32>) {
+    fn class_within(&self, c: &Class<V>, center: &V, r: f64, out: &mut Vec<u32>) {
         let r = r + self.drift;
         if !self.domain.is_periodic() {
-            return self.class_near(k, scratch, center, r, out);
+            return class_near(c, center, r, out);
         }
-        if let Index::All = self.classes[k].index {
-            return out.extend_from_slice(&self.classes[k].members);
+        if c.grid.is_none() {
+            return out.extend_from_slice(&c.members);
         }
-        self.domain.images(*center, r * (1.0 + 1e-9), |c| self.class_near(k, scratch, &c, r, out));
-    }
-
-    /// [`Search::class_within`] about one centre, the drift already in `r`.
-    fn class_near(&self, k: usize, scratch: &mut Scratch<V>, center: &V, r: f64, out: &mut Vec<u32>) {
-        let c = &self.classes[k];
-        // the index's own distance may round differently from ours: query a hair wider
-        let r2 = r * r * (1.0 + 1e-9);
-        if c.bounds.distance2(center) > r2 {
-            return;
-        }
-        match &c.index {
-            Index::Tree(Some(tree)) => {
-                // the tree tests the distance itself (a superset at the widened r2: the loops'
-                // exact tests decide), so its members go in without a second test
-                if let Some(s) = scratch.stacks[k].as_mut() {
-                    V::visit_within(tree, s, center, r2, |m| out.push(c.members[m]));
-                }
-            }
-            Index::Tree(None) => {}
-            Index::Cells(grid) => grid.visit(center, r, |m| {
-                if (c.pos[m] - *center).norm2() <= r2 {
-                    out.push(c.members[m]);
-                }
-            }),
-            Index::All => out.extend_from_slice(&c.members),
-        }
+        self.domain.images(*center, r * (1.0 + 1e-9), |x| class_near(c, &x, r, out));
     }
 
     /// Gather candidates: every particle within `r` of `center` (a superset: everything whose
     /// build position is within `r` + the drift bound), sorted by index, into `out` (cleared).
     pub fn gather(&self, scratch: &mut Scratch<V>, center: &V, r: f64, out: &mut Vec<u32>) {
-        out.clear();
-        for k in 0..self.classes.len() {
-            self.class_within(k, scratch, center, r, out);
-        }
-        self.finish(scratch, out);
-    }
-
-    /// Sorts the candidates (the radix sort keeps duplicates) and, in a periodic box, drops
-    /// those found from two copies of the query sphere.
-    #[inline]
-    fn finish(&self, scratch: &mut Scratch<V>, out: &mut Vec<u32>) {
-        sort_indices(out, &mut scratch.sort);
-        if self.domain.is_periodic() {
-            out.dedup();
-        }
+        self.query(scratch, center, |_| r, out);
     }
 
     /// Pair candidates of a group of bounding-sphere radius `half` about `center` whose largest
     /// support is `s_group`: every particle j of class k within `half + max(s_group, smax_k)`,
     /// which includes every pair within either support; sorted, into `out` (cleared).
     pub fn pairs(&self, scratch: &mut Scratch<V>, center: &V, half: f64, s_group: f64, out: &mut Vec<u32>) {
-        self.pairs_reaching(scratch, center, half, s_group, |k| self.classes[k].smax, out);
+        self.query(scratch, center, |k| half + s_group.max(self.smax[k]), out);
     }
 
     /// The largest support of each class (length), as the build or the last
     /// [`Search::refresh_supports`] set them.
     pub fn class_supports(&self) -> Vec<f64> {
-        self.classes.iter().map(|c| c.smax).collect()
+        self.smax.clone()
     }
 
     /// [`Search::pairs`] with each class's largest support given, `smax[k]` (one a class, each
@@ -384,26 +374,36 @@ impl<V: Point> Search<V> {
         smax: &[f64],
         out: &mut Vec<u32>,
     ) {
-        debug_assert_eq!(smax.len(), self.classes.len(), "one largest support a class");
-        self.pairs_reaching(scratch, center, half, s_group, |k| smax[k], out);
+        debug_assert_eq!(smax.len(), self.smax.len(), "one largest support a class");
+        self.query(scratch, center, |k| half + s_group.max(smax[k]), out);
     }
+}
 
-    /// The pair query with class k's largest support taken as `smax(k)`.
-    #[inline]
-    fn pairs_reaching(
-        &self,
-        scratch: &mut Scratch<V>,
-        center: &V,
-        half: f64,
-        s_group: f64,
-        smax: impl Fn(usize) -> f64,
-        out: &mut Vec<u32>,
-    ) {
-        out.clear();
-        for k in 0..self.classes.len() {
-            self.class_within(k, scratch, center, half + s_group.max(smax(k)), out);
-        }
-        self.finish(scratch, out);
+/// Each class's largest support: `support` over the particles of each of `count` classes.
+fn class_maxima(class_of: &[u8], support: &[f64], count: usize) -> Vec<f64> {
+    let mut smax = vec![0.0f64; count];
+    for (&c, &s) in class_of.iter().zip(support) {
+        let m = &mut smax[c as usize];
+        *m = m.max(s);
+    }
+    smax
+}
+
+/// The members of class `c` whose build position is within `r` of `center` (the drift already
+/// in `r`), appended to `out` (unsorted).
+fn class_near<V: Point>(c: &Class<V>, center: &V, r: f64, out: &mut Vec<u32>) {
+    // the distances here may round differently from the loops' exact tests: a hair wider
+    let r2 = r * r * (1.0 + 1e-9);
+    if c.bounds.distance2(center) > r2 {
+        return;
+    }
+    match &c.grid {
+        Some(grid) => grid.visit(center, r, |m| {
+            if (c.pos[m] - *center).norm2() <= r2 {
+                out.push(c.members[m]);
+            }
+        }),
+        None => out.extend_from_slice(&c.members),
     }
 }
 
@@ -466,8 +466,9 @@ mod tests {
             let now: Vec<f64> = s.iter().enumerate().map(|(i, s)| s * (0.9 + 0.01 * (i % 7) as f64)).collect();
             search.refresh_supports(&now);
             let smax = search.class_supports();
-            for (k, c) in search.classes.iter().enumerate() {
-                let own = c.members.iter().map(|&j| now[j as usize]).fold(0.0, f64::max);
+            for k in 0..smax.len() {
+                let members = (0..pos.len()).filter(|&j| search.class_of[j] as usize == k);
+                let own = members.map(|j| now[j]).fold(0.0, f64::max);
                 assert_eq!(smax[k], own, "class {k}");
             }
             let wide: Vec<f64> = smax.iter().map(|s| s * 1.05).collect();

@@ -71,6 +71,10 @@ pub(crate) trait Passes<V: Point>: Send {
     /// records, 1 always does).
     #[cfg(test)]
     fn set_record_fraction(&mut self, fraction: f64);
+    /// Sets the most active particles a merged group holds and how far it may spread (tests:
+    /// a max of 1 keeps the octree leaves).
+    #[cfg(test)]
+    fn set_grouping(&mut self, max: usize, spread: f64);
     /// The scheme's own fields, for a frame.
     fn columns(&self) -> Vec<Column>;
     /// The scheme's per-particle fields, encoded (for a checkpoint).
@@ -107,6 +111,8 @@ pub(crate) struct Runner<V: Point, S: Scheme<V>> {
     shared: SharedCandidates,
     /// [`RECORD_ACTIVE_FRACTION`] (a field, so that a test can move it).
     record_fraction: f64,
+    /// [`GROUP_ACTIVE_MAX`] and [`GROUP_SPREAD`] (a field, so that a test can move them).
+    grouping: (usize, f64),
     _dim: std::marker::PhantomData<V>,
 }
 
@@ -195,6 +201,7 @@ impl<V: Point> SchemeVisitor<V> for MakeRunner<V> {
             pass_groups: Vec::new(),
             shared: SharedCandidates::default(),
             record_fraction: RECORD_ACTIVE_FRACTION,
+            grouping: (GROUP_ACTIVE_MAX, GROUP_SPREAD),
             _dim: std::marker::PhantomData,
         })
     }
@@ -282,8 +289,9 @@ impl<V: Point> Default for Exchange<V> {
     }
 }
 
-/// The most active particles a merged group of individual stepping holds ([`active_groups`]).
-const ACTIVE_GROUP_SIZE: usize = 16;
+/// The most active particles a merged group holds ([`active_groups`]; every particle is active
+/// under global stepping and in the set-up's h iteration).
+const GROUP_ACTIVE_MAX: usize = 16;
 
 /// How far a merged group may spread: its active members' bounding half-diagonal at most this
 /// fraction of their largest search radius (an octree leaf of eight lattice particles spreads
@@ -291,7 +299,7 @@ const ACTIVE_GROUP_SIZE: usize = 16;
 /// set by hand (2 threads, CPU s of the whole run (task-clock; wall not recorded), one run each,
 /// one session): at 32^3 leaves alone (size 1) 13.75, (16, 0.5) 13.26, (16, 0.7) 14.3, (32,
 /// 0.7) 14.7; at 56^3 (16, 0.5) 93.7, (16, 0.35) 93.9, (32, 0.5) 97.5.
-const ACTIVE_GROUP_SPREAD: f64 = 0.5;
+const GROUP_SPREAD: f64 = 0.5;
 
 /// A particle's timestep may be at most 2^LIMIT_BINS = 4 times any neighbour's.
 pub(crate) const LIMIT_BINS: u8 = 2;
@@ -759,8 +767,13 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         let pos: Vec<V> = parts.iter().map(|p| p.pos).collect();
         let mass: Vec<f64> = parts.iter().map(|p| p.mass).collect();
         let mut h: Vec<f64> = parts.iter().map(|p| p.h).collect();
+        // the iteration's sums do not depend on the groups (each pair by its minimum image)
+        let reach: Vec<f64> = h.iter().map(|h| S::Kernel::SUPPORT * h).collect();
+        let (size, spread) = self.grouping;
+        let groups = active_groups(groups, |_| true, &pos, &reach, size, spread);
+        drop(reach);
         let sums =
-            smoothing::initial::<V, S::Kernel>(method, &self.domain, &pos, &mass, &mut h, self.scheme.hfact(), groups);
+            smoothing::initial::<V, S::Kernel>(method, &self.domain, &pos, &mass, &mut h, self.scheme.hfact(), &groups);
         for ((p, h), s) in parts.iter_mut().zip(h).zip(sums) {
             p.h = h;
             p.rho = s.rho;
@@ -779,11 +792,15 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         let pos: Vec<V> = parts.par_iter().map(|p| p.pos).collect();
         let mass: Vec<f64> = parts.par_iter().map(|p| p.mass).collect();
         let mut c = self.search(method, &pos, &reach, work);
-        // individual stepping: the leaves merged around their active members
+        // the leaves merged around their active members (every particle under global
+        // stepping); the first pass of individual stepping (all active) keeps the leaves, as
+        // its results in a periodic box follow the groups' frames and were so measured
         let mut groups = std::mem::take(&mut self.pass_groups);
         groups.clear();
+        let (size, spread) = self.grouping;
         match work.active {
-            Some(a) => groups = active_groups(work.groups, a, &pos, &reach, ACTIVE_GROUP_SIZE, ACTIVE_GROUP_SPREAD),
+            Some(a) => groups = active_groups(work.groups, |i| a[i], &pos, &reach, size, spread),
+            None if !work.reuse_search => groups = active_groups(work.groups, |_| true, &pos, &reach, size, spread),
             None => groups.extend_from_slice(work.groups),
         }
         let pass = Work { groups: &groups, ..*work };
@@ -992,6 +1009,11 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         self.record_fraction = fraction;
     }
 
+    #[cfg(test)]
+    fn set_grouping(&mut self, max: usize, spread: f64) {
+        self.grouping = (max, spread);
+    }
+
     fn permute(&mut self, perm: &[usize]) {
         permute(&mut self.extra, perm);
         self.cache = None;
@@ -1023,5 +1045,46 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         self.extra = extra;
         self.cache = None;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::neighbours::groups::active_groups;
+    use crate::scene::presets::preset;
+    use crate::solver::{RunOptions, Sim, Simulation};
+    use crate::space::DVec3;
+
+    /// The state of cloud-3d (global stepping) at 2,000 particles after `steps` steps, the
+    /// passes' groups merged up to `max` active members spread up to `spread` (a max of 1: the
+    /// octree leaves).
+    fn cloud_3d_after(steps: usize, max: usize, spread: f64) -> Vec<[u64; 8]> {
+        let scene = preset("cloud-3d").expect("preset").with_particles(2000).expect("rescale");
+        let mut sim = Simulation::<DVec3>::new(&scene, &RunOptions::default()).expect("build");
+        sim.passes.set_grouping(max, spread);
+        if max > 1 {
+            // the leaves do merge here (else the comparison shows nothing)
+            let pos: Vec<DVec3> = sim.particles.iter().map(|p| p.pos).collect();
+            let reach: Vec<f64> = sim.particles.iter().map(|p| 2.0 * p.h).collect();
+            let merged = active_groups(&sim.groups, |_| true, &pos, &reach, max, spread);
+            assert!(merged.len() < sim.groups.len() / 2, "{} groups from {} leaves", merged.len(), sim.groups.len());
+        }
+        for _ in 0..steps {
+            sim.step().expect("step");
+        }
+        sim.particles
+            .iter()
+            .map(|p| [p.pos.x, p.pos.y, p.pos.z, p.vel.x, p.vel.y, p.vel.z, p.rho, p.h].map(f64::to_bits))
+            .collect()
+    }
+
+    /// Global stepping merges the octree leaves into groups (a lattice's leaves hold ~3
+    /// particles): in free space no result may depend on how far (here much further than the
+    /// solver's own rule).
+    #[test]
+    fn merged_groups_and_octree_leaves_give_the_same_bits() {
+        let (merged, leaves) = (cloud_3d_after(12, 32, 2.0), cloud_3d_after(12, 1, 0.5));
+        let differ = merged.iter().zip(&leaves).filter(|(a, b)| a != b).count();
+        assert_eq!(differ, 0, "{differ} particles differ");
     }
 }

@@ -1,0 +1,201 @@
+//! A bounding-box tree over contiguous index ranges of the particles, the index of the default
+//! (`kdtree`) search. The solver keeps its particles in Morton order, so an index range split
+//! where its Morton keys' highest differing bit flips is an octree cell (a binary radix tree,
+//! Karras 2012); each node holds its members' bounding box and their largest support class,
+//! and each leaf at most [`LEAF_SIZE`] consecutive particles.
+//!
+//! A query descends once for every support class at a time (a node is skipped when its box is
+//! beyond the reach of the largest class it holds) and tests each member of a leaf it reaches
+//! against the reach of the member's own class. Visited left to right, the leaves come in index
+//! order, so the candidates are ascending without a sort: a kd-tree a class (kiddo, stops 20-27)
+//! answered one query a class and returned its hits unordered, and the class queries plus their
+//! sort were 31% of a cloud-3d run (perf, 49,904 particles, 30 steps); this tree's queries are
+//! 17% of the same run, which is 12% faster (stop 28).
+//!
+//! The tree is right for any order of the particles (every box is computed from the positions);
+//! the Morton order only makes its boxes tight. Between two Morton sorts the particles drift, and
+//! their keys may no longer ascend: a split that does not divide a range falls back to its middle.
+
+use std::ops::Range;
+
+use super::Point;
+use super::search::MAX_CLASSES;
+use crate::particles::MortonFrame;
+use crate::space::Bounds;
+
+/// The most particles a leaf: a leaf's members are tested one by one (branch-free), a node's
+/// box by a branch that mispredicts, so larger leaves than Phantom's ~10 pay. In a model of a
+/// 3D lattice ball (51k particles, a group's query reaching 700 of them) leaves of 8, 16 and 32
+/// visit 538, 353 and 214 nodes a query and test 970, 1091 and 1263 particles; cloud-3d at
+/// 49,904 particles measured 12.2 (8) against 11.75 (32) us a particle-step.
+pub const LEAF_SIZE: usize = 32;
+
+/// Deeper than this, a range is split at its middle (keys that stopped ascending could
+/// otherwise peel one particle a level).
+const MAX_RADIX_DEPTH: u32 = 64;
+
+#[derive(Clone, Copy, Debug)]
+struct Node<V> {
+    bounds: Bounds<V>,
+    start: u32,
+    end: u32,
+    /// The second child (the first is the next node); 0 for a leaf.
+    second: u32,
+    /// The largest support class of a member.
+    kmax: u8,
+}
+
+/// The tree (see the module documentation).
+#[derive(Clone, Debug)]
+pub struct LeafTree<V> {
+    /// Depth-first: a node's first child follows it, its second comes after the first's subtree.
+    nodes: Vec<Node<V>>,
+    /// The positions the tree was built on, by index.
+    pos: Vec<V>,
+}
+
+impl<V: Point> LeafTree<V> {
+    /// The tree of `pos`, each particle of support class `class_of[i]`.
+    pub fn build(pos: &[V], class_of: &[u8]) -> Self {
+        debug_assert_eq!(pos.len(), class_of.len());
+        let frame = MortonFrame::of(pos.iter().copied());
+        let keys: Vec<u64> = pos.iter().map(|p| frame.key(p)).collect();
+        let mut tree = LeafTree { nodes: Vec::with_capacity(2 * pos.len() / LEAF_SIZE + 2), pos: pos.to_vec() };
+        if !pos.is_empty() {
+            tree.node(&keys, class_of, 0..pos.len(), 0);
+        }
+        tree
+    }
+
+    /// Appends the subtree of `range` and returns its node.
+    fn node(&mut self, keys: &[u64], class_of: &[u8], range: Range<usize>, depth: u32) -> usize {
+        let id = self.nodes.len();
+        let (start, end) = (range.start, range.end);
+        self.nodes.push(Node { bounds: Bounds::default(), start: start as u32, end: end as u32, second: 0, kmax: 0 });
+        if end - start <= LEAF_SIZE {
+            let node = &mut self.nodes[id];
+            node.bounds = Bounds::of(&self.pos[range]);
+            node.kmax = class_of[start..end].iter().copied().max().unwrap_or(0);
+            return id;
+        }
+        let mid =
+            (depth < MAX_RADIX_DEPTH).then(|| radix_split(keys, start, end)).flatten().unwrap_or((start + end) / 2);
+        let first = self.node(keys, class_of, start..mid, depth + 1);
+        let second = self.node(keys, class_of, mid..end, depth + 1);
+        let (a, b) = (self.nodes[first], self.nodes[second]);
+        let node = &mut self.nodes[id];
+        node.bounds = a.bounds.union(&b.bounds);
+        node.kmax = a.kmax.max(b.kmax);
+        node.second = second as u32;
+        id
+    }
+
+    /// Appends to `out`, ascending, every particle j whose build position is within squared
+    /// distance `r2[class_of[j]]` of `center` (inclusive; at most [`MAX_CLASSES`] classes, every
+    /// class below `r2.len()`). `stack` is the caller's buffer.
+    pub fn within(&self, center: &V, r2: &[f64], class_of: &[u8], stack: &mut Vec<u32>, out: &mut Vec<u32>) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        // a node holds classes up to its kmax: it is reached if any of them reaches it
+        let mut reach2 = [0.0f64; MAX_CLASSES];
+        let mut m = 0.0f64;
+        for (slot, &r) in reach2.iter_mut().zip(r2) {
+            m = m.max(r);
+            *slot = m;
+        }
+        stack.clear();
+        let mut at = 0usize;
+        loop {
+            let node = &self.nodes[at];
+            if node.bounds.distance2(center) <= reach2[node.kmax as usize] {
+                if node.second != 0 {
+                    // the first child next, the second after its subtree (index order)
+                    stack.push(node.second);
+                    at += 1;
+                    continue;
+                }
+                let mut hit = [0u32; LEAF_SIZE];
+                let mut count = 0;
+                for j in node.start as usize..node.end as usize {
+                    hit[count] = j as u32;
+                    // branch-free: the slot advances only if j passes
+                    count += usize::from((self.pos[j] - *center).norm2() <= r2[class_of[j] as usize]);
+                }
+                out.extend_from_slice(&hit[..count]);
+            }
+            match stack.pop() {
+                Some(next) => at = next as usize,
+                None => return,
+            }
+        }
+    }
+}
+
+/// Where the highest bit in which the keys of `start..end` differ turns from 0 to 1 (keys
+/// ascending: the two halves of an octree cell); None if that does not divide the range.
+fn radix_split(keys: &[u64], start: usize, end: usize) -> Option<usize> {
+    let x = keys[start] ^ keys[end - 1];
+    if x == 0 {
+        return None;
+    }
+    let bit = 63 - x.leading_zeros();
+    let mid = start + keys[start..end].partition_point(|k| (k >> bit) & 1 == 0);
+    (mid > start && mid < end).then_some(mid)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::morton_order;
+    use crate::space::{DVec2, DVec3};
+    use rand::{Rng, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    /// Every particle within its class's reach, and only those, ascending; for Morton-sorted,
+    /// shuffled and coincident points.
+    fn finds_exactly<V: Point>(sorted: bool) {
+        let mut rng = Pcg64::seed_from_u64(3);
+        let mut pos: Vec<V> = (0..700)
+            .map(|i| {
+                let scale = if i % 4 == 0 { 0.05 } else { 1.0 };
+                let c: Vec<f64> = (0..V::DIM).map(|_| rng.random_range(-1.0..1.0) * scale).collect();
+                V::from_slice(&c)
+            })
+            .collect();
+        pos.extend(std::iter::repeat_n(pos[5], 20));
+        if sorted {
+            let perm = morton_order(pos.iter().copied());
+            pos = perm.iter().map(|&k| pos[k]).collect();
+        }
+        let class_of: Vec<u8> = (0..pos.len()).map(|_| rng.random_range(0..5u8)).collect();
+        let tree = LeafTree::build(&pos, &class_of);
+        let (mut stack, mut out) = (Vec::new(), Vec::new());
+        for q in (0..pos.len()).step_by(9) {
+            let r2: Vec<f64> = (0..5).map(|k| (0.02 + 0.08 * ((k + q) % 5) as f64).powi(2)).collect();
+            out.clear();
+            tree.within(&pos[q], &r2, &class_of, &mut stack, &mut out);
+            let want: Vec<u32> = (0..pos.len())
+                .filter(|&j| (pos[j] - pos[q]).norm2() <= r2[class_of[j] as usize])
+                .map(|j| j as u32)
+                .collect();
+            assert_eq!(out, want, "query {q}, sorted {sorted}, dim {}", V::DIM);
+        }
+    }
+
+    #[test]
+    fn the_tree_finds_exactly_the_particles_within_their_class_reach() {
+        for sorted in [true, false] {
+            finds_exactly::<DVec2>(sorted);
+            finds_exactly::<DVec3>(sorted);
+        }
+    }
+
+    #[test]
+    fn an_empty_tree_finds_nothing() {
+        let tree = LeafTree::<DVec3>::build(&[], &[]);
+        let mut out = Vec::new();
+        tree.within(&DVec3::ZERO, &[1.0], &[], &mut Vec::new(), &mut out);
+        assert!(out.is_empty());
+    }
+}
