@@ -4,8 +4,8 @@
 //! Karras 2012); each node holds its members' bounding box and their largest support class,
 //! and each leaf at most [`LEAF_SIZE`] consecutive particles.
 //!
-//! A query descends once for every support class at a time (a node is skipped when its box is
-//! beyond the reach of the largest class it holds) and tests each member of a leaf it reaches
+//! One descent serves every support class at once (a node is skipped when its box is beyond
+//! the reach of the largest class it holds) and tests each member of a leaf it reaches
 //! against the reach of the member's own class. Visited left to right, the leaves come in index
 //! order, so the candidates are ascending without a sort: a kd-tree a class (kiddo, stops 20-27)
 //! answered one query a class and returned its hits unordered, and the class queries plus their

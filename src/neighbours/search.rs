@@ -10,8 +10,8 @@
 //! - for the force side (pairs within either support): every j of class k within the sphere plus
 //!   max(the group's largest support, class k's largest support). This finds the scatter side
 //!   (j whose own support reaches the group) without a global h_max query and without storing
-//!   neighbour lists, because each class knows its own largest support. A class whose
-//!   members' bounding box the query's sphere misses is skipped without asking its index.
+//!   neighbour lists, because each class knows its own largest support. A class (or a tree
+//!   node) whose members' bounding box the query's sphere misses is skipped.
 //!
 //! The index is built on the positions of one moment and can serve later, drifted ones: every
 //! query widens by [`Search::drift`], a bound on how far any particle has moved since the build,
