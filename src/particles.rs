@@ -68,6 +68,9 @@ pub struct MortonFrame {
     lo: [f64; 3],
     span: [f64; 3],
     dim: usize,
+    /// [`morton_bits`] of `dim`, and the largest coordinate 2^bits - 1.
+    bits: u32,
+    scale: f64,
 }
 
 impl MortonFrame {
@@ -81,7 +84,8 @@ impl MortonFrame {
         for k in 0..d {
             span[k] = (hi[k] - lo[k]).max(f64::MIN_POSITIVE);
         }
-        MortonFrame { lo, span, dim: d }
+        let bits = morton_bits(d);
+        MortonFrame { lo, span, dim: d, bits, scale: ((1u64 << bits) - 1) as f64 }
     }
 
     /// The Morton key of `p` ([`morton_bits`] bits a dimension, interleaved from the most
@@ -89,14 +93,12 @@ impl MortonFrame {
     #[inline]
     pub fn key<V: Vector>(&self, p: &V) -> u64 {
         let d = self.dim;
-        let bits = morton_bits(d);
-        let scale = ((1u64 << bits) - 1) as f64;
         let mut c = [0u64; 3];
         for k in 0..d {
-            c[k] = (((p.get(k) - self.lo[k]) / self.span[k]).clamp(0.0, 1.0) * scale) as u64;
+            c[k] = (((p.get(k) - self.lo[k]) / self.span[k]).clamp(0.0, 1.0) * self.scale) as u64;
         }
         let mut key = 0u64;
-        for b in (0..bits).rev() {
+        for b in (0..self.bits).rev() {
             for ck in c.iter().take(d) {
                 key = (key << 1) | ((ck >> b) & 1);
             }

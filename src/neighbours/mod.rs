@@ -108,22 +108,7 @@ impl NeighbourList {
     /// every j with i in row j or j in row i. Rows stay sorted.
     pub fn symmetrised(&self) -> NeighbourList {
         let n = self.len();
-        let mut counts = vec![0usize; n + 1];
-        for &j in &self.indices {
-            counts[j as usize + 1] += 1;
-        }
-        for k in 0..n {
-            counts[k + 1] += counts[k];
-        }
-        let mut fill = counts.clone();
-        let mut transpose = vec![0u32; self.indices.len()];
-        for i in 0..n {
-            for &j in self.of(i) {
-                let slot = &mut fill[j as usize];
-                transpose[*slot] = i as u32;
-                *slot += 1;
-            }
-        }
+        let (start, from) = transpose(n, || (0..n).map(|i| (i as u32, self.of(i).iter().copied())), |_| true);
         let chunks: Vec<(Vec<usize>, Vec<u32>)> = (0..n)
             .collect::<Vec<_>>()
             .par_chunks(CHUNK)
@@ -132,7 +117,7 @@ impl NeighbourList {
                 let mut out = Vec::new();
                 for &i in rows {
                     let a = self.of(i);
-                    let b = &transpose[counts[i]..counts[i + 1]];
+                    let b = &from[start[i] as usize..start[i + 1] as usize];
                     let before = out.len();
                     merge_sorted_unique(a, b, &mut out);
                     lens.push(out.len() - before);
@@ -142,6 +127,39 @@ impl NeighbourList {
             .collect();
         NeighbourList::from_chunks(chunks)
     }
+}
+
+/// The transpose of `rows()` (each a source id and the ascending indices it lists) restricted
+/// to the indices `keep` accepts: for each index x < n, the sources listing it, in the order
+/// of `rows()`, as `from[start[x]..start[x + 1]]`.
+pub(crate) fn transpose<R: Iterator<Item = (u32, I)>, I: IntoIterator<Item = u32>>(
+    n: usize,
+    rows: impl Fn() -> R,
+    keep: impl Fn(usize) -> bool,
+) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; n + 1];
+    for (_, row) in rows() {
+        for x in row {
+            if keep(x as usize) {
+                start[x as usize + 1] += 1;
+            }
+        }
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut from = vec![0u32; start[n] as usize];
+    for (source, row) in rows() {
+        for x in row {
+            if keep(x as usize) {
+                let f = &mut fill[x as usize];
+                from[*f as usize] = source;
+                *f += 1;
+            }
+        }
+    }
+    (start, from)
 }
 
 /// Rows handled per parallel task.

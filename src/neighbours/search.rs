@@ -150,10 +150,9 @@ struct Class<V: Point> {
 }
 
 /// Per-thread query state (the tree's stack and the sort's buffer).
-pub struct Scratch<V: Point> {
+pub struct Scratch {
     stack: Vec<u32>,
     sort: Vec<u32>,
-    _dim: std::marker::PhantomData<V>,
 }
 
 /// Sorts indices ascending (duplicates kept: a periodic box's queries can find one twice): an
@@ -287,13 +286,13 @@ impl<V: Point> Search<V> {
     }
 
     /// Fresh query state for one thread.
-    pub fn scratch(&self) -> Scratch<V> {
-        Scratch { stack: Vec::new(), sort: Vec::new(), _dim: std::marker::PhantomData }
+    pub fn scratch(&self) -> Scratch {
+        Scratch { stack: Vec::new(), sort: Vec::new() }
     }
 
     /// Every particle j whose build position is within `reach(class of j)` (+ the drift bound)
     /// of `center`, sorted by index, into `out` (cleared).
-    fn query(&self, scratch: &mut Scratch<V>, center: &V, reach: impl Fn(usize) -> f64, out: &mut Vec<u32>) {
+    fn query(&self, scratch: &mut Scratch, center: &V, reach: impl Fn(usize) -> f64, out: &mut Vec<u32>) {
         out.clear();
         let n = self.smax.len();
         match &self.index {
@@ -306,7 +305,7 @@ impl<V: Point> Search<V> {
                     *r2k = r * r * (1.0 + 1e-9);
                     r_max = r_max.max(r);
                 }
-                let Scratch { stack, sort, .. } = scratch;
+                let Scratch { stack, sort } = scratch;
                 if !self.domain.is_periodic() {
                     // the leaves come in index order: already sorted
                     tree.within(center, &r2[..n], &self.class_of, stack, out);
@@ -345,14 +344,14 @@ impl<V: Point> Search<V> {
 
     /// Gather candidates: every particle within `r` of `center` (a superset: everything whose
     /// build position is within `r` + the drift bound), sorted by index, into `out` (cleared).
-    pub fn gather(&self, scratch: &mut Scratch<V>, center: &V, r: f64, out: &mut Vec<u32>) {
+    pub fn gather(&self, scratch: &mut Scratch, center: &V, r: f64, out: &mut Vec<u32>) {
         self.query(scratch, center, |_| r, out);
     }
 
     /// Pair candidates of a group of bounding-sphere radius `half` about `center` whose largest
     /// support is `s_group`: every particle j of class k within `half + max(s_group, smax_k)`,
     /// which includes every pair within either support; sorted, into `out` (cleared).
-    pub fn pairs(&self, scratch: &mut Scratch<V>, center: &V, half: f64, s_group: f64, out: &mut Vec<u32>) {
+    pub fn pairs(&self, scratch: &mut Scratch, center: &V, half: f64, s_group: f64, out: &mut Vec<u32>) {
         self.query(scratch, center, |k| half + s_group.max(self.smax[k]), out);
     }
 
@@ -367,7 +366,7 @@ impl<V: Point> Search<V> {
     /// that a later pass can use again while its supports stay within `smax` and `s_group`.
     pub fn pairs_within_supports(
         &self,
-        scratch: &mut Scratch<V>,
+        scratch: &mut Scratch,
         center: &V,
         half: f64,
         s_group: f64,

@@ -19,6 +19,7 @@ use crate::kernel::{Kernel, Scale};
 use crate::neighbours::groups::{active_groups, split_groups};
 use crate::neighbours::runs::Runs;
 use crate::neighbours::search::{Scratch, Search};
+use crate::neighbours::transpose;
 use crate::neighbours::{NeighbourMethod, Point};
 use crate::particles::{Particle, permute};
 use crate::physics::scheme::{DensitySum, Scheme, SchemeVisitor, Smoothing, TimestepFactors};
@@ -329,39 +330,6 @@ const REBUILD_DRIFT: f64 = 0.25;
 /// rebuilt even if little has moved, so that the build cost stays a small part of the work.
 const REBUILD_SERVED: usize = 2;
 
-/// The transpose of `rows()` (each a source id and the ascending indices it lists) restricted
-/// to the indices `keep` accepts: for each index x < n, the sources listing it, in the order
-/// of `rows()`, as `from[start[x]..start[x + 1]]`.
-fn transpose<R: Iterator<Item = (u32, I)>, I: IntoIterator<Item = u32>>(
-    n: usize,
-    rows: impl Fn() -> R,
-    keep: impl Fn(usize) -> bool,
-) -> (Vec<u32>, Vec<u32>) {
-    let mut start = vec![0u32; n + 1];
-    for (_, row) in rows() {
-        for x in row {
-            if keep(x as usize) {
-                start[x as usize + 1] += 1;
-            }
-        }
-    }
-    for k in 0..n {
-        start[k + 1] += start[k];
-    }
-    let mut fill = start.clone();
-    let mut from = vec![0u32; start[n] as usize];
-    for (source, row) in rows() {
-        for x in row {
-            if keep(x as usize) {
-                let f = &mut fill[x as usize];
-                from[*f as usize] = source;
-                *f += 1;
-            }
-        }
-    }
-    (start, from)
-}
-
 /// The bounding sphere (centre, radius) of the active members of a group, and the largest of
 /// their `reach` values; `None` if none is active. In a periodic box each member counts as its
 /// copy nearest the first member, so that a group straddling a face (a particle that wrapped
@@ -438,7 +406,7 @@ fn pairs_within<V: Point>(p: V, s2: f64, cpos: &[V], cs2: &[f64], hits: &mut Vec
 
 /// Per-thread buffers of the loops.
 struct Buffers<V: Point> {
-    scratch: Scratch<V>,
+    scratch: Scratch,
     candidates: Vec<u32>,
     /// A particle's candidates within its reach, and those of a wider search.
     near: smoothing::Near,
