@@ -181,6 +181,9 @@ impl<V: Point> Simulation<V> {
                 Particle::new(i as u32, V::from_slice(&init.pos[i]), V::from_slice(&init.vel[i]), init.mass[i], h, u)
             })
             .collect();
+        // the generated arrays (~110 B a particle in 3D, with their growth slack) would
+        // otherwise live through the set-up's passes, where the run's peak memory lies
+        drop(init);
         let groups = if opts.sort_every > 0 {
             let (perm, keys) = morton_sort(particles.iter().map(|p| p.pos));
             permute(&mut particles, &perm);
