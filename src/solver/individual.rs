@@ -217,39 +217,36 @@ impl<V: Point> Simulation<V> {
         let factors = self.scene.physics.timestep_factors();
         let mut crit = vec![0.0; n];
         self.passes.timesteps(&self.particles, &active, &factors, &mut crit);
-        let mut count = 0usize;
+        // the first active particle (in index order) whose step collapsed stops the run, before
+        // any clock opens its next step
+        if let Some(i) = (0..n).into_par_iter().find_first(|&i| active[i] && tl.bin_for(crit[i]).is_none()) {
+            self.bin(&tl, i, crit[i])?;
+        }
+        let count = active.par_iter().filter(|&&a| a).count();
         // the steps' starts before the active ones open their next (the pairs' last kicks)
         let begin: Vec<u64> = self.clocks.par_iter().map(|c| c.begin).collect();
-        for i in 0..n {
-            if !active[i] {
-                continue;
-            }
-            count += 1;
-            let wanted = self.bin(&tl, i, crit[i])?;
+        self.clocks.par_iter_mut().zip(self.particles.par_iter()).enumerate().for_each(|(i, (c, p))| {
+            let Some(wanted) = tl.bin_for(crit[i]).filter(|_| active[i]) else { return };
             let limit = fastest[i].load(Ordering::Relaxed).saturating_add(LIMIT_BINS);
-            let c = &mut self.clocks[i];
             let b = next_bin(wanted, limit, c.bin, next);
-            let p = &self.particles[i];
             c.open(&tl, next, b, p.vel, p.acc, p.u, p.dudt);
-        }
+        });
 
         // wake the inactive particles an active neighbour found too slow (Durier & Dalla
         // Vecchia 2012): the step ends at the first end of a step of the bin the limiter allows
         // beside that neighbour. (Ending it with the neighbour's own next step, tried: 1.7x the
         // particle updates on sedov-3d for the same energy error.)
-        for i in 0..n {
-            let w = wake[i].load(Ordering::Relaxed);
-            let c = &mut self.clocks[i];
-            if active[i] || w >= c.bin {
-                continue;
+        self.clocks.par_iter_mut().zip(wake.par_iter()).zip(active.par_iter()).for_each(|((c, w), &a)| {
+            let w = w.load(Ordering::Relaxed);
+            if a || w >= c.bin {
+                return;
             }
             let end = c.woken_end(next, w);
-            if end >= c.end {
-                continue;
+            if end < c.end {
+                c.end = end;
+                c.bin = w;
             }
-            c.end = end;
-            c.bin = w;
-        }
+        });
 
         // every pair on the shorter clock of its two particles (see `Exchange`)
         self.exchange(&tl, &active, &touched, &begin, next);

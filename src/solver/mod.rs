@@ -14,6 +14,8 @@ mod loops;
 mod state;
 pub mod timebins;
 
+use rayon::prelude::*;
+
 use crate::diagnostics;
 use crate::domain::Domain;
 use crate::error::{Error, Result};
@@ -283,27 +285,35 @@ impl<V: Point> Simulation<V> {
             quantity,
             value,
         };
-        for p in &self.particles {
+        // the first faulty particle in index order, its first faulty quantity (one parallel
+        // pass: done serially it was ~1.3% of sedov-3d's CPU at 56^3 with the other thread idle)
+        let fault = |p: &Particle<V>| -> Option<(&'static str, f64)> {
             for k in 0..V::DIM {
                 if !p.pos.get(k).is_finite() {
-                    return Err(fail(p, "position", p.pos.get(k)));
+                    return Some(("position", p.pos.get(k)));
                 }
                 if !p.vel.get(k).is_finite() {
-                    return Err(fail(p, "velocity", p.vel.get(k)));
+                    return Some(("velocity", p.vel.get(k)));
                 }
             }
             if !(p.h.is_finite() && p.h > 0.0) {
-                return Err(fail(p, "smoothing length h", p.h));
+                return Some(("smoothing length h", p.h));
             }
             if !(p.rho.is_finite() && p.rho > 0.0) {
-                return Err(fail(p, "density", p.rho));
+                return Some(("density", p.rho));
             }
             if !p.pressure.is_finite() {
-                return Err(fail(p, "pressure", p.pressure));
+                return Some(("pressure", p.pressure));
             }
             if energy && !(p.u.is_finite() && p.u >= 0.0) {
-                return Err(fail(p, "internal energy u", p.u));
+                return Some(("internal energy u", p.u));
             }
+            None
+        };
+        if let Some((p, quantity, value)) =
+            self.particles.par_iter().find_map_first(|p| fault(p).map(|(q, v)| (p, q, v)))
+        {
+            return Err(fail(p, quantity, value));
         }
         self.check_periodic_reach()
     }
