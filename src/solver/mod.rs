@@ -184,7 +184,8 @@ impl<V: Point> Simulation<V> {
             })
             .collect();
         // the generated arrays (~110 B a particle in 3D, with their growth slack) would
-        // otherwise live through the set-up's passes, where the run's peak memory lies
+        // otherwise live through the set-up's passes, raising the allocator's high-water mark
+        // (peak RSS of sedov-3d at 56^3: 196 -> 181 MB)
         drop(init);
         let groups = if opts.sort_every > 0 {
             let (perm, keys) = morton_sort(particles.iter().map(|p| p.pos));
@@ -286,7 +287,8 @@ impl<V: Point> Simulation<V> {
             value,
         };
         // the first faulty particle in index order, its first faulty quantity (one parallel
-        // pass: done serially it was ~1.3% of sedov-3d's CPU at 56^3 with the other thread idle)
+        // pass: done serially it was 1.3% of perf's samples of sedov-3d at 56^3, the other
+        // thread idle meanwhile)
         let fault = |p: &Particle<V>| -> Option<(&'static str, f64)> {
             for k in 0..V::DIM {
                 if !p.pos.get(k).is_finite() {
