@@ -37,7 +37,7 @@ pub const MAGIC: [u8; 8] = *b"BWCKPT\r\n";
 
 /// The version of the file format this blastwave reads and writes; any change to the header,
 /// the payload or the solver's state that old files would not decode to the same thing raises it.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// Bytes of the header: magic, version, payload length, hash.
 pub const HEADER_LEN: usize = 8 + 4 + 8 + 8;

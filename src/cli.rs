@@ -858,7 +858,8 @@ fn run_one(
         particles: sim.len(),
         steps: sim.steps(),
         time: sim.time(),
-        energy_rel: if e0 != 0.0 { (d.total - e0) / e0.abs() } else { 0.0 },
+        // a growing box's added ambient gas is not an energy error
+        energy_rel: if e0 != 0.0 { (d.total - d.added - e0) / e0.abs() } else { 0.0 },
         booked_rel: if e0 != 0.0 { d.booked / e0.abs() } else { 0.0 },
         barotropic: matches!(scene.physics.eos, blastwave::physics::Eos::Barotropic { .. }),
         shock,

@@ -94,6 +94,10 @@ pub struct Diagnostics {
     /// otherwise have lost or gained, the integrator's own energy error. 0 under global stepping.
     #[serde(skip)]
     pub booked: f64,
+    /// Energy of the ambient gas a growing box has added so far (`[growth]`; 0 otherwise): the
+    /// change of the total energy that is not the run's error.
+    #[serde(skip)]
+    pub added: f64,
 }
 
 /// The values of one field, one a particle, in particle order.

@@ -20,10 +20,10 @@ fn test_particles(case: &str) -> u64 {
     }
 }
 
-/// The case that cannot pass at a test's particle count: at 10^3 particles Trinity's early shock
-/// lies inside the deposited energy and its yield cannot be fitted (measured with one global dt:
-/// front error +2.2, against a bound of 0.12 now); `blastwave verify` judges it at the preset's
-/// 48^3.
+/// The case that cannot run at a test's particle count: its growing periodic box needs at least
+/// 16^3 particles (four kernel supports a side), and its bounds (yield within 5%, radius at 1 ms
+/// within 1%) hold only at the preset's 64^3 (at 32^3: yield +8.7%); `blastwave verify` judges it
+/// there, and `tests/growth.rs` tests the growing box at 16^3.
 const UNRESOLVED_AT_TEST_SIZE: &str = "trinity-3d";
 
 #[test]

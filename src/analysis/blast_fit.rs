@@ -22,7 +22,7 @@ pub const FIT_MIN_MACH2: f64 = 10.0;
 pub const FIT_SAMPLES: usize = 64;
 
 /// Where the Sedov law is fitted, and what the gas around the blast is.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct FitWindow {
     /// Dimension.
     pub dim: usize,
@@ -32,15 +32,21 @@ pub struct FitWindow {
     pub half_side: f64,
     /// Ambient sound speed (length / time).
     pub sound_speed: f64,
+    /// The times at which a growing box doubled (`[growth]`), each doubling the spacing and the
+    /// distance to the faces from then on (empty: a fixed box).
+    pub doublings: Vec<f64>,
 }
 
 impl FitWindow {
     /// Whether a radius `r` at time `t` is in the window.
     pub fn contains(&self, t: f64, r: f64) -> bool {
         let speed = 2.0 * r / ((self.dim as f64 + 2.0) * t);
+        // the box of the time: the growth's doublings at or before t (a step that reaches a
+        // doubling is recorded after it)
+        let scale = (self.doublings.iter().filter(|&&d| d <= t).count() as f64).exp2();
         t > 0.0
-            && r >= FIT_MIN_SPACINGS * self.spacing
-            && r <= FIT_BOX_FRACTION * self.half_side
+            && r >= FIT_MIN_SPACINGS * self.spacing * scale
+            && r <= FIT_BOX_FRACTION * self.half_side * scale
             && speed * speed >= FIT_MIN_MACH2 * self.sound_speed * self.sound_speed
     }
 }
@@ -104,7 +110,8 @@ pub fn fit_energy(
 mod tests {
     use super::*;
 
-    const WINDOW: FitWindow = FitWindow { dim: 3, spacing: 1.0, half_side: 100.0, sound_speed: 0.001 };
+    const WINDOW: FitWindow =
+        FitWindow { dim: 3, spacing: 1.0, half_side: 100.0, sound_speed: 0.001, doublings: Vec::new() };
 
     #[test]
     fn recovers_the_energy_of_a_sedov_track() -> Result<(), String> {
@@ -127,6 +134,16 @@ mod tests {
         // to the error of the linear interpolation of the track (5e-6 here: samples 0.5 apart)
         assert!((fit.energy / 0.99f64.powi(5) - 1.0).abs() < 1e-4, "{fit:?}");
         Ok(())
+    }
+
+    #[test]
+    fn a_growing_box_moves_the_window_with_its_doublings() {
+        let grown = FitWindow { doublings: vec![10.0, 20.0], ..WINDOW };
+        // before the first doubling as the fixed box; from it on, 2 then 4 spacings of 1
+        assert!(grown.contains(5.0, 5.0) && WINDOW.contains(5.0, 5.0));
+        assert!(!grown.contains(10.0, 7.0) && grown.contains(10.0, 8.0));
+        assert!(grown.contains(25.0, 300.0) && !WINDOW.contains(25.0, 300.0), "inside 0.8 of a half-side of 400");
+        assert!(!grown.contains(25.0, 15.0), "under 4 spacings of 4");
     }
 
     #[test]

@@ -292,7 +292,7 @@ pub fn compare_for(scenes: &[SceneSpec]) -> Blueprint {
     };
     let mut plots = vec![
         overlay(&["dt"], "dt"),
-        overlay(&["energy/total"], "total energy"),
+        overlay(&["energy/total", "energy/added"], "total energy"),
         overlay(&["front_radius"], "front radius"),
     ];
     if scenes.iter().any(|s| s.blast) {

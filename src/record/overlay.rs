@@ -11,7 +11,9 @@
 //! - the units of a scene with `[units]` in the names of its series (`... dt [s]`);
 //! - `boundary` (static): the periodic box of a scene that has one, over the particles: 1D its
 //!   two ends as bars, 2D its rectangle, 3D its 12 edges, with its z = 0 square at
-//!   `slice/boundary` for the slice view.
+//!   `slice/boundary` for the slice view; a box that grows with its blast (`[growth]`) is
+//!   logged at the first frame of each stage instead, with `stats/energy/added` (the energy of
+//!   the ambient gas its doublings added, so that `energy/total` less it is conserved).
 //!
 //! The scene the logger is given as its `config` TOML says what applies (its units, its
 //! measured data); a config that does not parse as a scene draws none of these.
@@ -55,6 +57,10 @@ pub(super) struct Overlay {
     periodic: Option<(Vec<f64>, Vec<f64>)>,
     boundary: EntityPath,
     slice_boundary: EntityPath,
+    /// The times a growing box doubles (empty: a fixed box), and the stage last drawn.
+    doublings: Vec<f64>,
+    stage_logged: Option<usize>,
+    energy_added: EntityPath,
 }
 
 /// The quantity of a statistic under `stats/` (DESIGN 8 names).
@@ -82,6 +88,7 @@ impl Overlay {
             .unwrap_or_default();
         let periodic =
             scene.as_ref().and_then(Scene::periodic_box).filter(|(lo, hi)| lo.len() == dim && hi.len() == dim);
+        let doublings = scene.as_ref().and_then(|s| crate::scene::growth::schedule(s).ok()).unwrap_or_default();
         Self {
             name: name.to_owned(),
             dim,
@@ -95,6 +102,9 @@ impl Overlay {
             periodic,
             boundary: under("boundary"),
             slice_boundary: under("slice/boundary"),
+            doublings,
+            stage_logged: None,
+            energy_added: under("stats/energy/added"),
         }
     }
 
@@ -148,12 +158,18 @@ impl Overlay {
             let style = points(name).with_marker_sizes([4.0]);
             row(self.shock_radius_measured.clone(), TimePoint::default(), &[&style]);
         }
-        self.log_boundary(row);
+        if self.doublings.is_empty() {
+            if let Some((lo, hi)) = &self.periodic {
+                self.log_boundary(lo, hi, &TimePoint::default(), row);
+            }
+        } else {
+            let name = self.series_name("energy/added (ambient gas of the grown box)", Quantity::Energy);
+            row(self.energy_added.clone(), TimePoint::default(), &[&lines(name)]);
+        }
     }
 
-    /// The periodic box, static: it does not move.
-    fn log_boundary(&self, row: Row<'_>) {
-        let Some((lo, hi)) = &self.periodic else { return };
+    /// The periodic box `lo`..`hi`, from `time` on (static for a fixed box).
+    fn log_boundary(&self, lo: &[f64], hi: &[f64], time: &TimePoint, row: Row<'_>) {
         let corner = |v: &[f64]| -> [f64; 3] { std::array::from_fn(|k| v.get(k).copied().unwrap_or(0.0)) };
         let (lo, hi) = (corner(lo), corner(hi));
         let color = rerun::Color::from(BOX_COLOR);
@@ -166,17 +182,17 @@ impl Overlay {
                 let half = ((hi[0] - lo[0]) / (2.0 * LINE_ASPECT)) as f32;
                 let bars = [lo[0] as f32, hi[0] as f32].map(|x| vec![[x, -half], [x, half]]);
                 let lines = rerun::LineStrips2D::new(bars).with_colors([color]).with_radii([radius]);
-                row(self.boundary.clone(), TimePoint::default(), &[&flip_y, &lines]);
+                row(self.boundary.clone(), time.clone(), &[&flip_y, &lines]);
             }
             2 => {
                 let lines = rerun::LineStrips2D::new([rectangle(lo, hi)]).with_colors([color]).with_radii([radius]);
-                row(self.boundary.clone(), TimePoint::default(), &[&flip_y, &lines]);
+                row(self.boundary.clone(), time.clone(), &[&flip_y, &lines]);
             }
             _ => {
                 let lines = rerun::LineStrips3D::new(box_edges(lo, hi)).with_colors([color]).with_radii([radius]);
-                row(self.boundary.clone(), TimePoint::default(), &[&lines]);
+                row(self.boundary.clone(), time.clone(), &[&lines]);
                 let square = rerun::LineStrips2D::new([rectangle(lo, hi)]).with_colors([color]).with_radii([radius]);
-                row(self.slice_boundary.clone(), TimePoint::default(), &[&square]);
+                row(self.slice_boundary.clone(), time.clone(), &[&square]);
             }
         }
     }
@@ -203,6 +219,24 @@ impl Overlay {
         if blast {
             self.log_measured(frame, row);
         }
+        if !self.doublings.is_empty() {
+            self.log_growth(frame, time, row);
+        }
+    }
+
+    /// A growing box: the box of the frame's stage when the stage is new, and the energy added.
+    fn log_growth(&mut self, frame: &Frame, time: &TimePoint, row: Row<'_>) {
+        // the frame of a doubling's step is taken after it (the solver grows the box last)
+        let t = frame.time();
+        let stage = self.doublings.iter().filter(|&&d| d <= t).count();
+        if self.stage_logged != Some(stage)
+            && let Some((lo, hi)) = &self.periodic
+        {
+            let (lo, hi) = crate::scene::growth::stage_box(lo, hi, stage);
+            self.log_boundary(&lo, &hi, time, row);
+            self.stage_logged = Some(stage);
+        }
+        row(self.energy_added.clone(), time.clone(), &[&rerun::Scalars::single(frame.diagnostics.added)]);
     }
 
     /// The exact ellipse (a circle for a radial solution) in the plane z = 0.
@@ -273,6 +307,10 @@ mod tests {
         assert_eq!(o.series_name("neighbours/mean", stat_quantity("neighbours/mean")), "trinity-3d neighbours/mean");
         assert_eq!(o.axis_title("pressure", Quantity::Pressure), "pressure [Pa]");
         assert_eq!(o.shock_radius_measured.to_string(), "/s/stats/shock_radius_measured");
+        // its box grows: drawn stage by stage, with the energy of the gas added
+        assert_eq!(o.doublings, crate::scene::growth::schedule(&trinity)?);
+        assert!(!o.doublings.is_empty());
+        assert_eq!(o.energy_added.to_string(), "/s/stats/energy/added");
         let ellipse = crate::scene::presets::preset("gas-ellipse-2d").ok_or("preset")?;
         let o = Overlay::new("gas-ellipse-2d", 2, &ellipse.to_toml(), path);
         assert_eq!(o.measured_len(), 0);

@@ -169,6 +169,7 @@ fn relaxation_scene(dim: usize, n: [usize; 3], seed: u64) -> Scene {
         exact: None,
         units: None,
         boundary: super::Boundary::Free,
+        growth: None,
     }
 }
 

@@ -4,6 +4,7 @@
 
 pub mod generate;
 pub mod glass;
+pub mod growth;
 pub mod measured;
 pub mod overrides;
 pub mod presets;
@@ -15,6 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Checked, Error, Invalid, Result, check, positive};
 use crate::physics::{Eos, Physics};
 use crate::space::unit_ball_volume;
+pub use growth::Growth;
 pub use measured::MeasuredRadii;
 pub use units::Units;
 
@@ -53,6 +55,9 @@ pub struct Scene {
     /// a periodic box.
     #[serde(default, skip_serializing_if = "Boundary::is_free")]
     pub boundary: Boundary,
+    /// A periodic box that doubles with the blast (`[growth]`, [`growth`]); `None`: fixed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub growth: Option<Growth>,
 }
 
 /// The boundary of a scene (`[boundary] kind = "free" | "periodic"`).
@@ -346,6 +351,9 @@ impl Scene {
                 Layout::Random { count } => Layout::Random { count: ((count as f64 * ratio).round() as u64).max(1) },
             };
         }
+        if s.growth.is_some() {
+            growth::round_lattice(&mut s);
+        }
         s.validate()?;
         Ok(s)
     }
@@ -403,7 +411,11 @@ impl Scene {
         check(self.estimated_particles() >= 0.5, "region", || {
             "layouts give no particles (spacing larger than the shapes?)".to_string()
         })?;
-        self.check_boundary().map_err(|e| e.within("boundary"))
+        self.check_boundary().map_err(|e| e.within("boundary"))?;
+        if let Some(g) = &self.growth {
+            g.validate(self).map_err(|e| e.within("growth"))?;
+        }
+        Ok(())
     }
 
     /// The periodic box (lower and upper corners, dim components each), if the boundary is

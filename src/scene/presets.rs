@@ -151,6 +151,7 @@ fn scene(name: &str, dim: usize, t_end: f64, regions: Vec<Region>, exact: Option
         exact,
         units: None,
         boundary: super::Boundary::Free,
+        growth: None,
     }
 }
 
@@ -206,15 +207,15 @@ pub const TRINITY_AIR_PRESSURE: f64 = 101_325.0;
 pub const TRINITY_GAMMA: f64 = 1.4;
 /// End time (s): Taylor's last photograph.
 pub const TRINITY_T_END: f64 = 0.062;
-/// Half-side of the cube (m): 1.3 times the Sedov radius at t_end, R(62 ms) = 185 m (xi0 = 1.0328).
-pub const TRINITY_HALF_SIDE: f64 = 240.0;
-/// Particles along a side of the cube (spacing 10 m), with individual timesteps. Measured
-/// (release, 2 threads on a loaded machine): 48^3 143 s CPU (325 s wall), fitted yield 22.4 kt
-/// (+11.9%), radius at 1 ms +8.2%; 32^3 26.5 s CPU, 23.6 kt (+17.9%), +44% (with one global dt
-/// 32^3 took 112 s for 23.2 kt). The 1 ms Sedov radius, 38 m, is 3.8 spacings at 48^3: the
-/// 1% asked there needs about 25 spacings (sedov-3d: -2.0% at 14.7, -1.0% at 25.7), i.e. a
-/// 1.5 m spacing near the centre.
-pub const TRINITY_PER_SIDE: f64 = 48.0;
+/// Half-side of the cube at the start (m): the 1 ms Sedov radius, 38.3 m, is 0.80 of it, before
+/// the first doubling (at 0.85, 1.17 ms). The box then doubles at 6.6 and 37.6 ms (`[growth]`),
+/// to a half-side of 384 m at t_end, where the Sedov radius is 200 m.
+pub const TRINITY_HALF_SIDE: f64 = 48.0;
+/// Particles along a side of the cube (a multiple of 4, as growth asks), at every stage: the
+/// spacing is 1.5 m at the start (25 spacings across the 1 ms radius) and doubles with the box.
+pub const TRINITY_PER_SIDE: f64 = 64.0;
+/// The box doubles when the Sedov radius reaches this fraction of its half-side.
+pub const TRINITY_GROWTH_AT: f64 = 0.85;
 
 fn trinity() -> Scene {
     let h = TRINITY_HALF_SIDE;
@@ -238,6 +239,8 @@ fn trinity() -> Scene {
         measured: Some(MeasuredRadii::Taylor1950),
     });
     s.units = Some(Units::default());
+    s.boundary = super::Boundary::Periodic { lo: Vec::new(), hi: Vec::new() };
+    s.growth = Some(super::Growth { at: TRINITY_GROWTH_AT });
     s
 }
 

@@ -42,6 +42,17 @@ pub(crate) trait Passes<V: Point>: Send {
     /// The scheme's fields of new particles, and h iterated to consistency (one candidate query
     /// a group of `groups`).
     fn initialise(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, groups: &[Range<usize>]);
+    /// The particles were replaced by those of a grown box in `domain` (`solver/growth.rs`):
+    /// as [`Passes::initialise`], and then each particle takes the scheme's fields of the old
+    /// particle `carry[i]` names (its fresh ones where `None`).
+    fn regrow(
+        &mut self,
+        domain: Domain<V>,
+        parts: &mut [Particle<V>],
+        carry: &[Option<usize>],
+        method: NeighbourMethod,
+        groups: &[Range<usize>],
+    );
     /// Every derivative of the active particles of `work` at the current positions: h
     /// (Newton–Raphson schemes), density, forces.
     fn evaluate(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, work: &Work<'_>);
@@ -746,6 +757,26 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
             p.h = h;
             p.rho = s.rho;
             p.neighbours = s.count;
+        }
+    }
+
+    fn regrow(
+        &mut self,
+        domain: Domain<V>,
+        parts: &mut [Particle<V>],
+        carry: &[Option<usize>],
+        method: NeighbourMethod,
+        groups: &[Range<usize>],
+    ) {
+        let old = std::mem::take(&mut self.extra);
+        self.domain = domain;
+        self.cache = None;
+        self.last = None;
+        self.initialise(parts, method, groups);
+        for (x, from) in self.extra.iter_mut().zip(carry) {
+            if let Some(j) = *from {
+                *x = old[j];
+            }
         }
     }
 

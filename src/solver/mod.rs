@@ -8,6 +8,7 @@
 //! generic over the scheme), [`integrate`] (leapfrog and kick–drift–kick), `state.rs` (the
 //! complete state out and back in, for checkpoints).
 
+mod growth;
 mod individual;
 pub mod integrate;
 mod loops;
@@ -163,6 +164,11 @@ pub struct Simulation<V: Point> {
     updates_since_sort: u64,
     /// Energy booked to u by individual stepping so far ([`Diagnostics::booked`]).
     booked: f64,
+    /// A growing box (`[growth]`): the times of its doublings, how many it has had, and the
+    /// energy of the ambient gas they added ([`Diagnostics::added`]).
+    schedule: Vec<f64>,
+    stage: usize,
+    added: f64,
 }
 
 impl<V: Point> Simulation<V> {
@@ -173,6 +179,8 @@ impl<V: Point> Simulation<V> {
             return Err(Error::input(format!("scene dim {} does not match the solver's {}", scene.dim, V::DIM)));
         }
         let init = generate::generate(scene)?;
+        let schedule = crate::scene::growth::schedule(scene)
+            .map_err(|e| Error::input(format!("scene '{}': growth: {e}", scene.name)))?;
         let domain = scene.domain::<V>();
         let mut passes = passes::<V>(scene, domain);
         let hfact = passes.hfact();
@@ -213,6 +221,9 @@ impl<V: Point> Simulation<V> {
             active_last: 0,
             booked: 0.0,
             updates_since_sort: 0,
+            schedule,
+            stage: 0,
+            added: 0.0,
         };
         if let Some(blast) = &scene.blast {
             sim.deposit_blast(blast.energy, &V::from_slice(&blast.center), blast.width());
@@ -220,14 +231,14 @@ impl<V: Point> Simulation<V> {
         sim.refresh();
         sim.check()?;
         sim.active_last = sim.particles.len();
-        if let Some((_, count)) = scene.physics.stepping.dt_max(scene.t_end) {
+        if let Some((_, count)) = scene.physics.stepping.dt_max(sim.stop_time()) {
             if !matches!(sim.passes.smoothing(), Smoothing::NewtonRaphson { .. }) {
                 return Err(Error::input(format!(
                     "physics.stepping: individual stepping needs a scheme with Newton–Raphson h (modern or pressure-energy), not {}",
                     sim.passes.name()
                 )));
             }
-            sim.start_clocks(Timeline::new(scene.t_end, count))?;
+            sim.start_clocks(Timeline::between(0.0, sim.stop_time(), count))?;
         }
         Ok(sim)
     }
@@ -369,7 +380,8 @@ impl<V: Point> Sim for Simulation<V> {
             return Ok(());
         }
         if self.timeline.is_some() {
-            return self.step_individual();
+            self.step_individual()?;
+            return self.grow_if_due();
         }
         let factors = self.scene.physics.timestep_factors();
         let energy = self.passes.has_energy();
@@ -380,8 +392,9 @@ impl<V: Point> Sim for Simulation<V> {
         } else if energy {
             dt *= integrate::FIRST_STEP_FRACTION;
         }
-        let remaining = self.scene.t_end - self.time;
-        // land on t_end exactly rather than overshoot or leave a sliver
+        let stop = self.stop_time();
+        let remaining = stop - self.time;
+        // land on t_end (or a doubling of the box) exactly rather than overshoot or leave a sliver
         if dt >= remaining || remaining - dt < 1e-6 * dt {
             dt = remaining;
         }
@@ -417,14 +430,15 @@ impl<V: Point> Sim for Simulation<V> {
             }
         }
         self.passes.end_step(&self.particles, dt);
-        self.time = if dt == remaining { self.scene.t_end } else { self.time + dt };
+        self.time = if dt == remaining { stop } else { self.time + dt };
         self.step += 1;
         self.dt_last = dt;
         self.updates += self.particles.len() as u64;
         if self.opts.sort_every > 0 && self.step.is_multiple_of(self.opts.sort_every) {
             self.sort();
         }
-        self.check()
+        self.check()?;
+        self.grow_if_due()
     }
 
     fn finished(&self) -> bool {
@@ -454,6 +468,7 @@ impl<V: Point> Sim for Simulation<V> {
         d.active_fraction = self.active_last as f64 / self.particles.len().max(1) as f64;
         d.updates = self.updates;
         d.booked = self.booked;
+        d.added = self.added;
         d
     }
 

@@ -70,6 +70,9 @@ struct Saved<V> {
     active_last: usize,
     updates_since_sort: u64,
     booked: f64,
+    /// Doublings of a growing box so far, and the energy they added.
+    stage: usize,
+    added: f64,
 }
 
 impl<V: Point> Simulation<V> {
@@ -89,6 +92,8 @@ impl<V: Point> Simulation<V> {
             active_last: self.active_last,
             booked: self.booked,
             updates_since_sort: self.updates_since_sort,
+            stage: self.stage,
+            added: self.added,
         };
         Ok(State {
             dim: V::DIM,
@@ -111,12 +116,16 @@ impl<V: Point> Simulation<V> {
         if state.dim != V::DIM || scene.dim != V::DIM {
             return Err(bad(format!("dimension {} (scene {}, solver {})", state.dim, scene.dim, V::DIM)));
         }
-        let domain = scene.domain::<V>();
+        let s: Saved<V> = codec::decode(&state.bytes, "the saved state")?;
+        let schedule = crate::scene::growth::schedule(scene).map_err(|e| bad(format!("growth: {e}")))?;
+        if s.stage > schedule.len() {
+            return Err(bad(format!("{} doublings of the box, the scene has {}", s.stage, schedule.len())));
+        }
+        let domain = Self::stage_domain(scene, s.stage);
         let mut passes = passes::<V>(scene, domain);
         if passes.name() != state.scheme {
             return Err(bad(format!("it was run with scheme {}, the scene has {}", state.scheme, passes.name())));
         }
-        let s: Saved<V> = codec::decode(&state.bytes, "the saved state")?;
         let n = s.particles.len();
         if n == 0 || n != state.particles {
             return Err(bad(format!("{n} particles, {} announced", state.particles)));
@@ -153,6 +162,9 @@ impl<V: Point> Simulation<V> {
             active_last: s.active_last,
             booked: s.booked,
             updates_since_sort: s.updates_since_sort,
+            schedule,
+            stage: s.stage,
+            added: s.added,
         };
         sim.check()?;
         Ok(sim)

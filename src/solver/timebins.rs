@@ -10,9 +10,12 @@ use crate::space::Vector;
 /// The bin of a dt_max step: 2^40 ticks, so the shortest step is dt_max / 2^40 ~ 1e-12 dt_max.
 pub const MAX_BIN: u8 = 40;
 
-/// The integer timeline of a run.
+/// The integer timeline of a run, or of one stage of a run whose box grows (tick 0 is then the
+/// stage's start).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Timeline {
+    /// The time at tick 0.
+    pub start: f64,
     /// Length of one tick (time).
     pub tick: f64,
     /// The end of the run (ticks).
@@ -24,13 +27,18 @@ pub struct Timeline {
 impl Timeline {
     /// The timeline of a run to `t_end` with `count` steps of dt_max = t_end / count.
     pub fn new(t_end: f64, count: u64) -> Timeline {
+        Timeline::between(0.0, t_end, count)
+    }
+
+    /// The timeline from `start` to `t_end` with `count` steps of dt_max = (t_end - start) / count.
+    pub fn between(start: f64, t_end: f64, count: u64) -> Timeline {
         let end = count << MAX_BIN;
-        Timeline { tick: t_end / end as f64, end, t_end }
+        Timeline { start, tick: (t_end - start) / end as f64, end, t_end }
     }
 
     /// The time at tick `t` (t_end exactly at the end).
     pub fn time(&self, t: u64) -> f64 {
-        if t >= self.end { self.t_end } else { t as f64 * self.tick }
+        if t >= self.end { self.t_end } else { self.start + t as f64 * self.tick }
     }
 
     /// The length of `ticks` ticks (time).

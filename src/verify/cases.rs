@@ -214,26 +214,29 @@ pub const CASES: &[Case] = &[
         bounds: bounds(0.22, 0.38, Some(5e-2), 3e-3),
         orders: orders(0.0, 0.0, 0.0, 0.0),
     },
-    // 110592 particles (48^3, spacing 10 m, individual steps), 208 steps, 143 s CPU. Measured:
-    // L1 rho 0.135, L1 v 0.294, shock radius at 1 ms +8.2%, dE/E -1.0e-4; fitted yield 22.4 kt
-    // (+11.9%; the fit window, R >= 4 spacings and Mach^2 >= 10, runs from R = 40 m to t_end).
-    // Issue 12 asks 1% at 1 ms and 5% for the yield: NOT met. At 1 ms the Sedov radius (38 m)
-    // is 3.8 spacings, near the kernel-weighted deposit (32^3: +44%, 23.6 kt). The yield error
-    // is numerical: with the ambient pressure 1000x lower (32^3) the fit gives 23.5 kt against
-    // 23.6 kt, so the counter-pressure moves it by under 1%.
+    // 262144 particles (64^3, individual steps, a box that doubles at 1.17, 6.6 and 37.6 ms:
+    // spacing 1.5 m to 12 m), 761 steps, 943 s CPU / 528 s wall on 2 threads, peak RSS 361 MB.
+    // Measured: L1 rho 0.126, L1 v 0.266, shock radius at 1 ms -0.85%, dE/E (less the ambient
+    // gas the doublings add) -3.2e-13; fitted yield 20.80 kt (+3.6%). Issue 12's targets, 1% at
+    // 1 ms and 5% for the yield, are met, with little room: the density-peak radius swings by
+    // +-0.6% as the shock crosses lattice planes (from -1.2% to +0.1% around 1 ms), and the
+    // yield is +8.9% fitted over 0.01-0.1 ms alone (the shock within 10 spacings of the
+    // deposit), -1.8% over 0.1-1 ms, -3.8% over 1-10 ms and -1.8% over 10-62 ms. At 32^3 the
+    // same run gives +8.7% and +0.28% (35 s wall).
     Case {
         name: "trinity-3d",
         dim: 3,
         front: Front::SedovLaw { at: TRINITY_COMPARE_AT_S },
         region: Region::Within(TRINITY_L1_RADIUS_M),
-        bounds: Bounds { energy_fit_rel_err: Some(0.18), ..bounds(0.2, 0.45, Some(0.12), 5e-4) },
+        bounds: Bounds { energy_fit_rel_err: Some(0.05), ..bounds(0.2, 0.45, Some(0.01), 5e-4) },
         orders: orders(0.0, 0.0, 0.0, 0.0),
     },
 ];
 
 /// When the trinity-3d shock radius is compared with the Sedov law (s): 1 ms (issue 12).
 pub const TRINITY_COMPARE_AT_S: f64 = 1e-3;
-/// Radius of the trinity-3d L1 region (m): 0.5 of the box's 480 m, as for sedov-3d.
+/// Radius of the trinity-3d L1 region (m): 1.2 times the Sedov radius at t_end (200 m), inside
+/// the grown box's half-side of 384 m.
 pub const TRINITY_L1_RADIUS_M: f64 = 240.0;
 /// Joules in a kiloton of TNT (the convention: 1 kt = 4.184e12 J).
 pub const JOULES_PER_KILOTON: f64 = 4.184e12;

@@ -129,7 +129,9 @@ pub fn semi_axes_rel_err(reference: &dyn Exact, frame: &Frame) -> Option<f64> {
 
 /// The metrics of the final `state` against `reference`, for `case`, given the `initial` state.
 /// `e0`/`e1` are the total energies at the start and the end; `shock_track` the (time, shock
-/// radius) of every step, for the cases that fit the Sedov law (empty otherwise).
+/// radius) of every step, for the cases that fit the Sedov law (empty otherwise), and
+/// `doublings` the times a growing box doubled (`[growth]`; empty otherwise).
+#[allow(clippy::too_many_arguments)]
 pub fn metrics(
     case: &Case,
     reference: &dyn Exact,
@@ -138,6 +140,7 @@ pub fn metrics(
     e0: f64,
     e1: f64,
     shock_track: &[(f64, f64)],
+    doublings: &[f64],
 ) -> Metrics {
     let t = state.time();
     let at = reference.at(t);
@@ -165,7 +168,7 @@ pub fn metrics(
         }
         Front::SemiAxes => semi_axes_rel_err(reference, state),
         Front::SedovLaw { at } => {
-            fit = sedov_fit(reference, initial, shock_track);
+            fit = sedov_fit(reference, initial, shock_track, doublings);
             interpolate(shock_track, at).zip(reference.front(at)).map(|(sph, exact)| sph / exact - 1.0)
         }
         Front::DensityPeak => {
@@ -195,9 +198,11 @@ pub fn metrics(
 
 /// The Sedov-law energy fitted to `track` (time, shock radius) over the window of
 /// [`crate::analysis::blast_fit`], whose spacing, box and ambient sound speed come from the `initial`
-/// state (the median pressure and density of its particles are the ambient gas's).
-pub fn sedov_fit(reference: &dyn Exact, initial: &Frame, track: &[(f64, f64)]) -> Option<SedovFit> {
-    let window = fit_window(initial)?;
+/// state (the median pressure and density of its particles are the ambient gas's), the
+/// spacing and box doubling at each of `doublings` (a growing box).
+pub fn sedov_fit(reference: &dyn Exact, initial: &Frame, track: &[(f64, f64)], doublings: &[f64]) -> Option<SedovFit> {
+    let mut window = fit_window(initial)?;
+    window.doublings = doublings.to_vec();
     let energy = reference.blast_energy()?;
     blast_fit::fit_energy(track, &window, |t| reference.front(t).unwrap_or(f64::NAN), energy)
 }
@@ -218,7 +223,7 @@ pub fn fit_window(initial: &Frame) -> Option<FitWindow> {
     let rho = median(initial.density())?;
     let p = median(initial.values(crate::frame::PRESSURE.name)?)?;
     let gamma = initial_gamma(initial, rho, p)?;
-    Some(FitWindow { dim, spacing, half_side, sound_speed: (gamma * p / rho).sqrt() })
+    Some(FitWindow { dim, spacing, half_side, sound_speed: (gamma * p / rho).sqrt(), doublings: Vec::new() })
 }
 
 /// gamma of the ambient gas from u = P / ((gamma - 1) rho) of the median particle.

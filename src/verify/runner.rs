@@ -111,8 +111,10 @@ pub fn run_scene(case: &Case, scene: &Scene, opts: &RunOptions) -> Outcome {
         );
     }
     let last = sim.frame();
-    let (e0, e1) = (initial.diagnostics.total, last.diagnostics.total);
-    let m = metrics::metrics(case, exact.as_ref(), &initial, &last, e0, e1, &track.radii);
+    // a growing box's added ambient gas is not an energy error
+    let (e0, e1) = (initial.diagnostics.total, last.diagnostics.total - last.diagnostics.added);
+    let doublings = crate::scene::growth::schedule(scene).unwrap_or_default();
+    let m = metrics::metrics(case, exact.as_ref(), &initial, &last, e0, e1, &track.radii, &doublings);
     let reason = metrics::judge(&m, &bounds);
     Outcome {
         case: case.name.to_string(),
