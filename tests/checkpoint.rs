@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-mod common;
+use crate::common;
 
 use blastwave::checkpoint::{self, FORMAT_VERSION, HEADER_LEN};
 use blastwave::physics::Stepping;

@@ -1,7 +1,7 @@
 //! The command line: exit codes, one-line errors for bad input (refused before running), the
 //! snapshot contract, and `scenes`.
 
-mod common;
+use crate::common;
 
 use common::{blastwave, stderr, tmp};
 

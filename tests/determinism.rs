@@ -1,6 +1,6 @@
 //! Results are bitwise identical at 1 and 2 threads and whichever neighbour search is used.
 
-mod common;
+use crate::common;
 
 use blastwave::neighbours::NeighbourMethod;
 use blastwave::scene::presets::preset;

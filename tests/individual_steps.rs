@@ -2,7 +2,7 @@
 //! global stepping, lands exactly on t_end, and stays bitwise deterministic across thread
 //! counts and neighbour searches.
 
-mod common;
+use crate::common;
 
 use blastwave::neighbours::NeighbourMethod;
 use blastwave::physics::Stepping;

@@ -2,7 +2,7 @@
 //! with the Cullen–Dehnen switch, conductivity, KDK) against the shock problems' exact solutions,
 //! and the barotropic path left bitwise as it was before the scheme was added.
 
-mod common;
+use crate::common;
 
 use blastwave::exact::Sedov;
 use blastwave::physics::Stepping;

@@ -3,7 +3,7 @@
 //! results are bitwise identical across the neighbour searches and thread counts, and a
 //! periodic Sedov blast conserves momentum to round-off within the Sedov verify bounds.
 
-mod common;
+use crate::common;
 
 use blastwave::domain::Domain;
 use blastwave::neighbours::NeighbourMethod;

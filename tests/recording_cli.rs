@@ -3,7 +3,7 @@
 //! (and SIGTERM, SIGHUP) leave a decodable recording and exit 130 (143, 129); the committed `blueprints/*.rbl` are current.
 #![cfg(feature = "rerun")]
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

@@ -2,7 +2,7 @@
 //! with the SDK's own decoder, and every contract entity, component and step is checked.
 #![cfg(feature = "rerun")]
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -2,7 +2,7 @@
 //! its row reaches `scaling.csv` with its columns; bad flags are refused with exit 2. No timing
 //! is asserted beyond "was measured" (tests assert behaviour, never speed).
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

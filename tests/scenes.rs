@@ -1,7 +1,7 @@
 //! Scene files: every preset round-trips through TOML and runs back to the identical result;
 //! unknown keys and bad values are refused with a message naming the field.
 
-mod common;
+use crate::common;
 
 use blastwave::scene::Scene;
 use blastwave::scene::presets::{PRESETS, preset};

@@ -2,7 +2,7 @@
 //! that runs scenes, `compare --vary` sweeps and `SCENE@KEY=VALUE`, refusals with exit 2 naming the
 //! key, and the round trip `scenes --show X --set k=v` -> file -> run, bitwise.
 
-mod common;
+use crate::common;
 
 use std::process::Output;
 

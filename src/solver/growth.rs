@@ -125,9 +125,9 @@ pub(super) fn grow<V: Point>(
     let mass = lattice.density * cell;
     // every new site: ambient gas unless a block lands on it (overwritten below)
     let mut particles = Vec::with_capacity(n);
+    let h = smoothing::target(hfact, mass, lattice.density, d);
     for id in 0..n as u32 {
         let i = lattice.index(id);
-        let h = smoothing::target(hfact, mass, lattice.density, d);
         particles.push(Particle::new(id, site(&i), V::ZERO, mass, h, lattice.u));
     }
     let mut carry = vec![None; n];
@@ -252,8 +252,13 @@ mod tests {
             .map(|i| {
                 let x = DVec3::from_slice(&init.pos[i]);
                 let k = i as f64;
-                // a shift of up to 0.4 spacings, some across the periodic faces
-                let shift = DVec3::from_slice(&[(k * 0.37).sin(), (k * 0.91).cos(), (k * 1.3).sin()]) * 2.4;
+                // a shift of up to 0.4 spacings (6 m), and particle 0, at the box's lower corner,
+                // moved 0.6 spacings down across all three periodic faces
+                let shift = if i == 0 {
+                    DVec3::from_slice(&[-3.6, -3.6, -3.6])
+                } else {
+                    DVec3::from_slice(&[(k * 0.37).sin(), (k * 0.91).cos(), (k * 1.3).sin()]) * 2.4
+                };
                 let mut p =
                     Particle::new(i as u32, domain.wrap(x + shift), x * (3.0 + k.sin()), init.mass[i], 1.0, 2e5 + k);
                 p.rho = 1.2 + 0.1 * k.cos();
@@ -324,6 +329,10 @@ mod tests {
         let j = lattice.index(corner as u32);
         let members: Vec<&Particle<DVec3>> =
             old.iter().filter(|p| (0..3).all(|a| lattice.index(p.id)[a] / 2 + 4 == j[a])).collect();
+        for a in 0..3 {
+            let (lo, hi) = members.iter().map(|p| p.pos.get(a)).fold((f64::MAX, f64::MIN), |(l, h), x| (l.min(x), h.max(x)));
+            assert!(hi - lo > 48.0, "axis {a}: the corner block's members lie on both sides of the face");
+        }
         let anchor = members[0].pos;
         let mut centre = DVec3::ZERO;
         for p in &members {

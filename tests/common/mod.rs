@@ -1,4 +1,4 @@
-//! Helpers shared by the integration tests (not a test target of its own).
+//! Helpers shared by the integration tests (a module of `tests/suite.rs`).
 #![allow(dead_code)]
 
 use std::path::PathBuf;
@@ -12,9 +12,13 @@ pub fn blastwave(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_blastwave")).args(args).env("CI", "1").output().expect("run blastwave")
 }
 
-/// A path named `name` in a temporary directory of this test binary and process.
+/// A path named `name` in a temporary directory of the calling test file and this process (the
+/// test files share one binary, so the file's name keeps their paths apart).
+#[track_caller]
 pub fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("blastwave-{}-{}", env!("CARGO_CRATE_NAME"), std::process::id()));
+    let file = std::path::Path::new(std::panic::Location::caller().file());
+    let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or("tests");
+    let dir = std::env::temp_dir().join(format!("blastwave-{stem}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("tmp dir");
     dir.join(name)
 }
