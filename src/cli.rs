@@ -227,10 +227,67 @@ struct Common {
 /// becomes one error line and exit 1 (never Rust's 101 and its multi-line report).
 pub fn main() -> i32 {
     install_panic_hook();
-    std::panic::catch_unwind(run_command).unwrap_or_else(|payload| {
-        eprintln!("error: internal error: {}", panic_message(payload.as_ref()));
-        1
-    })
+    let run = || {
+        std::panic::catch_unwind(run_command).unwrap_or_else(|payload| {
+            eprintln!("{}error: internal error: {}", rank_prefix(), panic_message(payload.as_ref()));
+            1
+        })
+    };
+    launch(run)
+}
+
+/// Runs `run` alone (built without the feature `mpi`).
+#[cfg(not(feature = "mpi"))]
+fn launch(run: impl FnOnce() -> i32) -> i32 {
+    run()
+}
+
+/// Runs `run` as a rank of an MPI job: see [`with_mpi`].
+#[cfg(feature = "mpi")]
+fn launch(run: impl FnOnce() -> i32) -> i32 {
+    with_mpi(run)
+}
+
+/// Runs `run` as one rank of an MPI job (`mpirun -n R blastwave run ...`; alone, a job of
+/// one): MPI is initialised for calls from the scene's thread, one at a time, and finalised at
+/// the end. An exit that the other ranks cannot have reached by themselves (an error of this
+/// rank's own: a file it could not write, a bug) aborts the job with its code, since the others
+/// would wait for it in their next pass.
+#[cfg(feature = "mpi")]
+fn with_mpi(run: impl FnOnce() -> i32) -> i32 {
+    use mpi::traits::Communicator;
+    let Some((universe, level)) = mpi::initialize_with_threading(mpi::Threading::Serialized) else {
+        eprintln!("error: MPI cannot be initialised (already initialised in this process)");
+        return 1;
+    };
+    if !matches!(level, mpi::Threading::Serialized | mpi::Threading::Multiple) {
+        eprintln!("error: this MPI offers {level:?} threading; blastwave needs MPI_THREAD_SERIALIZED");
+        return 1;
+    }
+    let world = universe.world();
+    if world.size() > 1 {
+        blastwave::distributed::join(Box::new(blastwave::distributed::World::new()));
+    }
+    let code = run();
+    if world.size() > 1 && !same_on_every_rank(code) {
+        world.abort(code);
+    }
+    drop(universe);
+    code
+}
+
+/// Whether every rank of a distributed run ends with exit `code` when one does: success, bad
+/// input (every rank reads the same command line and files), a numerical failure (every rank
+/// holds the same state) and a signal (the ranks agree on it before each step). Anything else
+/// (exit 1: an output this rank could not write, a bug) is the rank's own.
+fn same_on_every_rank(code: i32) -> bool {
+    matches!(code, 0 | 2 | 3) || code > 128
+}
+
+/// `rank R: ` before a message of rank R > 0 of a distributed run (nothing alone or on the lead).
+fn rank_prefix() -> String {
+    let r = blastwave::distributed::ranks();
+    if r.rank() == 0 { String::new() } else { format!("rank {}: ", r.rank()) }
 }
 
 fn run_command() -> i32 {
@@ -242,6 +299,17 @@ fn run_command() -> i32 {
             return code;
         }
     };
+    let ranks = blastwave::distributed::ranks();
+    if ranks.size() > 1 && !matches!(cli.command, None | Some(Command::Run { .. } | Command::Resume { .. })) {
+        if ranks.rank() == 0 {
+            eprintln!(
+                "error: under mpirun ({} ranks) only `run` and `resume` are distributed (`compare`, `verify`, \
+                 `bench` and the others run in one process: start them without mpirun)",
+                ranks.size()
+            );
+        }
+        return 2;
+    }
     // Only the commands that stop at a step boundary catch the signals; the others keep the
     // default action, which ends them at once.
     if matches!(cli.command, None | Some(Command::Run { .. } | Command::Compare { .. } | Command::Resume { .. }))
@@ -298,7 +366,10 @@ fn run_command() -> i32 {
         Ok(()) => 0,
         Err(e) => {
             let code = e.downcast_ref::<Error>().map(Error::exit_code).unwrap_or(1);
-            eprintln!("error: {}", one_line(&e));
+            // an error every rank meets is said once, by the lead
+            if blastwave::distributed::is_lead() || !same_on_every_rank(code) {
+                eprintln!("{}error: {}", rank_prefix(), one_line(&e));
+            }
             code
         }
     }
@@ -383,6 +454,21 @@ struct DefaultFlags {
 /// The defaults of every flag of `run` (what `blastwave` with no arguments uses).
 fn default_common() -> Common {
     DefaultFlags::parse_from(["blastwave"]).common
+}
+
+/// `c` with nothing shown or written: the other ranks of a distributed run.
+fn silent(c: &Common) -> Common {
+    Common {
+        spawn: false,
+        connect: None,
+        save: None,
+        serve: false,
+        headless: true,
+        snapshot: None,
+        checkpoint: None,
+        quiet: true,
+        ..c.clone()
+    }
 }
 
 fn scenes(show: Option<&str>, sets: &SetFlags) -> anyhow::Result<()> {
@@ -601,6 +687,18 @@ fn run_built(
         }
     }
     outputs::check(inputs, &files)?;
+    // a distributed run: the other ranks check the same outputs (so that they refuse alike) and
+    // write none; their frames, progress and lines are the lead's
+    let lead = blastwave::distributed::is_lead();
+    let quiet_rank;
+    let c = if lead {
+        c
+    } else {
+        quiet_rank = silent(c);
+        &quiet_rank
+    };
+    let snapshots: Vec<Option<PathBuf>> = snapshots.into_iter().map(|p| p.filter(|_| lead)).collect();
+    let checkpoints: Vec<Option<PathBuf>> = checkpoints.into_iter().map(|p| p.filter(|_| lead)).collect();
     let writers: Vec<Option<CheckpointWriter>> = checkpoints
         .into_iter()
         .map(|p| {
@@ -723,6 +821,17 @@ fn run_built(
         }
     }
     output.report();
+    let ranks = blastwave::distributed::ranks();
+    if ranks.size() > 1 && !c.quiet {
+        let t = blastwave::distributed::traffic();
+        eprintln!(
+            "{} ranks: {} passes cut by active particles (busiest rank {:.3}x the mean), {:.1} MB received by the lead",
+            ranks.size(),
+            t.passes,
+            t.imbalance(ranks.size()),
+            t.received as f64 / 1e6
+        );
+    }
     if compare {
         println!("{}", setups::summary_table(&table));
     }
@@ -821,7 +930,8 @@ fn run_one(
         if let Some(w) = checkpoint.as_mut() {
             observers.push(w);
         }
-        driver::run_until(sim.as_mut(), &mut observers, &interrupt::received)
+        // the ranks of a distributed run stop at the same step
+        driver::run_until(sim.as_mut(), &mut observers, &|| blastwave::distributed::agree(interrupt::received()))
     };
     bar.finish_and_clear();
     let last = sim.frame();

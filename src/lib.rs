@@ -21,6 +21,7 @@ pub mod checkpoint;
 pub mod codec;
 pub mod cputime;
 pub mod diagnostics;
+pub mod distributed;
 pub mod domain;
 pub mod driver;
 pub mod error;

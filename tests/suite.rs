@@ -15,6 +15,7 @@ mod glass;
 mod growth;
 mod individual_steps;
 mod modern_scheme;
+mod mpi;
 mod periodic;
 mod proptest_scenes;
 mod recording_cli;

@@ -4,7 +4,7 @@
 
 /// An ascending list of distinct indices (below `u32::MAX`: particle indices), as runs `(first, len)` of consecutive ones, in one
 /// allocation of the exact length.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Runs(Box<[u32]>);
 
 impl Runs {

@@ -330,7 +330,8 @@ mod tests {
         let members: Vec<&Particle<DVec3>> =
             old.iter().filter(|p| (0..3).all(|a| lattice.index(p.id)[a] / 2 + 4 == j[a])).collect();
         for a in 0..3 {
-            let (lo, hi) = members.iter().map(|p| p.pos.get(a)).fold((f64::MAX, f64::MIN), |(l, h), x| (l.min(x), h.max(x)));
+            let (lo, hi) =
+                members.iter().map(|p| p.pos.get(a)).fold((f64::MAX, f64::MIN), |(l, h), x| (l.min(x), h.max(x)));
             assert!(hi - lo > 48.0, "axis {a}: the corner block's members lie on both sides of the face");
         }
         let anchor = members[0].pos;

@@ -13,6 +13,7 @@ use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
+use crate::distributed;
 use crate::domain::Domain;
 use crate::frame::Column;
 use crate::kernel::{Kernel, Scale};
@@ -158,7 +159,7 @@ const SHARE_SLACK: f64 = 1.05;
 /// The pairs of one group's active particles that a force pass evaluated: for each active
 /// member in order, `lens` holds how many, and `idx` the partners j (ascending). The pair
 /// exchange that follows walks these instead of searching again (measured in its commit).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 struct GroupPairs {
     lens: Vec<u32>,
     idx: Vec<u32>,
@@ -322,6 +323,62 @@ impl Work<'_> {
     }
 }
 
+/// A pass's groups cut between the ranks of a distributed run ([`crate::distributed`]): each
+/// rank evaluates its own range, exactly as one process would, and the ranks then share what
+/// they computed (one process: one range, nothing shared).
+struct Cut {
+    /// Every rank's range of the pass's groups, in rank order.
+    ranges: Vec<Range<usize>>,
+    rank: usize,
+}
+
+impl Cut {
+    /// The cut of `groups` (which tile the indices in order), balanced by active particles.
+    fn of(groups: &[Range<usize>], work: &Work<'_>) -> Cut {
+        let ranks = distributed::ranks();
+        if ranks.size() == 1 {
+            return Cut { ranges: std::iter::once(0..groups.len()).collect(), rank: 0 };
+        }
+        let weight = |g: usize| groups[g].clone().filter(|&i| work.is_active(i)).count();
+        let ranges = distributed::shares(groups.len(), weight, ranks.size());
+        distributed::note_pass(ranges.iter().map(|r| r.clone().map(weight).sum()));
+        Cut { ranges, rank: ranks.rank() }
+    }
+
+    fn alone(&self) -> bool {
+        self.ranges.len() == 1
+    }
+
+    /// Whether group `g` is this rank's to evaluate.
+    fn mine(&self, g: usize) -> bool {
+        self.ranges[self.rank].contains(&g)
+    }
+
+    /// Every rank's particles (its groups' members: contiguous, as the groups tile the
+    /// indices in order).
+    fn particles(&self, groups: &[Range<usize>], n: usize) -> Vec<Range<usize>> {
+        let at = |k: usize| groups.get(k).map_or(n, |g| g.start);
+        self.ranges.iter().map(|r| at(r.start)..at(r.end)).collect()
+    }
+}
+
+/// Gives every rank the limiter's findings of the others: the fastest neighbour of each rank's
+/// own active particles, and the wake-ups and touches its pairs made anywhere.
+fn share_limiter(l: &Limiter<'_>) {
+    let ranks = distributed::ranks();
+    let load = |a: &[AtomicU8]| a.iter().map(|x| x.load(Ordering::Relaxed)).collect::<Vec<u8>>();
+    let store = |a: &[AtomicU8], v: &[u8]| a.iter().zip(v).for_each(|(x, &v)| x.store(v, Ordering::Relaxed));
+    // every rank starts them at u8::MAX and lowers only its own findings
+    for a in [l.fastest, l.wake] {
+        let mut v = load(a);
+        ranks.min_u8(&mut v);
+        store(a, &v);
+    }
+    let mut touched: Vec<u8> = l.touched.iter().map(|t| u8::from(t.load(Ordering::Relaxed))).collect();
+    ranks.max_u8(&mut touched);
+    l.touched.iter().zip(&touched).for_each(|(t, &v)| t.store(v != 0, Ordering::Relaxed));
+}
+
 /// A neighbour index kept between passes, with the positions it was built on.
 struct Cached<V: Point> {
     search: Search<V>,
@@ -458,6 +515,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         reach: &[f64],
         work: &Work<'_>,
         search: &mut Search<V>,
+        cut: &Cut,
     ) {
         type K<V, S> = <S as Scheme<V>>::Kernel;
         let support = K::<V, S>::SUPPORT;
@@ -484,9 +542,13 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
             .zip(split_groups(&mut self.extra, work.groups))
             .zip(work.groups.par_iter())
             .zip(shared.lists.par_iter_mut().zip(shared.reach.par_iter_mut()))
+            .enumerate()
             .for_each_init(
                 || Buffers::new(search),
-                |b, (((gp, gx), g), (list, list_reach))| {
+                |b, (gi, (((gp, gx), g), (list, list_reach)))| {
+                    if !cut.mine(gi) {
+                        return;
+                    }
                     let Some((center, half, r_max)) = sphere(domain, pos, g, |i| work.is_active(i), |i| reach[i])
                     else {
                         return;
@@ -545,6 +607,12 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     }
                 },
             );
+        if !cut.alone() {
+            // only the active particles have changed
+            let mine = cut.particles(work.groups, parts.len());
+            distributed::share_where(parts, &mine, |i| work.is_active(i));
+            distributed::share_where(&mut self.extra, &mine, |i| work.is_active(i));
+        }
     }
 
     /// The radius each particle searches in the density pass (its support, with the margin of
@@ -595,7 +663,14 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
     /// The force pass of the active particles over every pair within either support: the
     /// scheme's pair function, then its hook.
     /// `pos` is kept (moved, not copied) for the pair exchange when `work` reuses the search.
-    fn force_pass(&mut self, parts: &mut [Particle<V>], pos: Vec<V>, work: &Work<'_>, search: &mut Search<V>) {
+    fn force_pass(
+        &mut self,
+        parts: &mut [Particle<V>],
+        pos: Vec<V>,
+        work: &Work<'_>,
+        search: &mut Search<V>,
+        cut: &Cut,
+    ) {
         type K<V, S> = <S as Scheme<V>>::Kernel;
         let kept_pos = pos;
         let pos = &kept_pos[..];
@@ -634,6 +709,9 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
             .for_each_init(
                 || Buffers::new(search),
                 |b, (gi, (((gp, gx), g), (slot, list)))| {
+                    if !cut.mine(gi) {
+                        return;
+                    }
                     slot.lens.clear();
                     slot.idx.clear();
                     let mut slot = record.then_some(slot);
@@ -714,6 +792,21 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     }
                 },
             );
+        if !cut.alone() {
+            // the pair exchange after it runs on every rank: it needs every group's pairs
+            let mine = cut.particles(work.groups, n);
+            distributed::share_where(parts, &mine, |i| work.is_active(i));
+            distributed::share_where(&mut self.extra, &mine, |i| work.is_active(i));
+            if record {
+                distributed::share(&mut self.pairs, &cut.ranges);
+            }
+            if keep {
+                distributed::share(&mut lists, &cut.ranges);
+            }
+            if let Some(l) = limiter {
+                share_limiter(l);
+            }
+        }
         let partners = if keep {
             Partners::Candidates(lists)
         } else {
@@ -803,9 +896,10 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
             None => groups.extend_from_slice(work.groups),
         }
         let pass = Work { groups: &groups, ..*work };
-        self.density_pass(parts, &pos, &mass, &reach, &pass, &mut c.search);
+        let cut = Cut::of(&groups, &pass);
+        self.density_pass(parts, &pos, &mass, &reach, &pass, &mut c.search, &cut);
         drop((reach, mass));
-        self.force_pass(parts, pos, &pass, &mut c.search);
+        self.force_pass(parts, pos, &pass, &mut c.search, &cut);
         self.pass_groups = groups;
         // keep the index only where a later pass may use it
         self.cache = work.reuse_search.then_some(c);
@@ -1033,7 +1127,8 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
     }
 
     fn take_widest_reach(&self) -> f64 {
-        f64::from_bits(self.widest.swap(0, Ordering::Relaxed))
+        // each rank saw its own groups' reach (the bits of an f64 >= 0 order as its values)
+        f64::from_bits(distributed::ranks().max_u64(self.widest.swap(0, Ordering::Relaxed)))
     }
 
     fn restore_extra(&mut self, bytes: &[u8], n: usize) -> crate::Result<()> {
