@@ -825,11 +825,14 @@ fn run_built(
     if ranks.size() > 1 && !c.quiet {
         let t = blastwave::distributed::traffic();
         eprintln!(
-            "{} ranks: {} passes cut by active particles (busiest rank {:.3}x the mean), {:.1} MB received by the lead",
+            "{} ranks: {} passes cut by active particles (busiest rank {:.3}x the mean), {:.1} MB received by the \
+             lead ({:.0} items a pass), {:.2} s of its time in the exchange (waiting for the slowest rank included)",
             ranks.size(),
             t.passes,
             t.imbalance(ranks.size()),
-            t.received as f64 / 1e6
+            t.received as f64 / 1e6,
+            t.items as f64 / t.passes.max(1) as f64,
+            t.exchange_s
         );
     }
     if compare {

@@ -16,6 +16,7 @@
 use std::ops::Range;
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -127,6 +128,7 @@ pub fn share_where<T: Serialize + DeserializeOwned>(
     if r.size() == 1 {
         return;
     }
+    let started = Instant::now();
     let mine: Vec<&T> = ranges[r.rank()].clone().filter(|&i| keep(i)).map(|i| &items[i]).collect();
     let bytes = crate::codec::encode(&mine).unwrap_or_else(|e| panic!("sharing a pass's results: {e}"));
     drop(mine);
@@ -140,10 +142,12 @@ pub fn share_where<T: Serialize + DeserializeOwned>(
             crate::codec::decode(got, "a rank's results").unwrap_or_else(|e| panic!("rank {k} sent: {e}"));
         let slots: Vec<usize> = range.clone().filter(|&i| keep(i)).collect();
         assert_eq!(theirs.len(), slots.len(), "rank {k} sent {} items for {} in {range:?}", theirs.len(), slots.len());
+        ITEMS.fetch_add(theirs.len() as u64, Ordering::Relaxed);
         for (i, v) in slots.into_iter().zip(theirs) {
             items[i] = v;
         }
     }
+    note_exchange(started);
 }
 
 /// What this process has received from the other ranks and the balance of its passes: for
@@ -158,6 +162,11 @@ pub struct Traffic {
     pub busiest: u64,
     /// Sum over those passes of all active particles.
     pub updates: u64,
+    /// Items (particles' results, pairs, lists) received from the other ranks.
+    pub items: u64,
+    /// Seconds spent exchanging: encoding, MPI calls (waiting for the slowest rank included)
+    /// and decoding.
+    pub exchange_s: f64,
 }
 
 impl Traffic {
@@ -171,6 +180,13 @@ static RECEIVED: AtomicU64 = AtomicU64::new(0);
 static PASSES: AtomicU64 = AtomicU64::new(0);
 static BUSIEST: AtomicU64 = AtomicU64::new(0);
 static UPDATES: AtomicU64 = AtomicU64::new(0);
+static ITEMS: AtomicU64 = AtomicU64::new(0);
+static EXCHANGE_NS: AtomicU64 = AtomicU64::new(0);
+
+/// Books the time since `started` as exchange time.
+fn note_exchange(started: Instant) {
+    EXCHANGE_NS.fetch_add(started.elapsed().as_nanos() as u64, Ordering::Relaxed);
+}
 
 fn note_traffic(bytes: usize) {
     RECEIVED.fetch_add(bytes as u64, Ordering::Relaxed);
@@ -195,6 +211,8 @@ pub fn traffic() -> Traffic {
         passes: PASSES.load(Ordering::Relaxed),
         busiest: BUSIEST.load(Ordering::Relaxed),
         updates: UPDATES.load(Ordering::Relaxed),
+        items: ITEMS.load(Ordering::Relaxed),
+        exchange_s: EXCHANGE_NS.load(Ordering::Relaxed) as f64 * 1e-9,
     }
 }
 
@@ -272,23 +290,29 @@ impl Ranks for World {
     fn max_u8(&self, v: &mut [u8]) {
         use mpi::collective::SystemOperation;
         use mpi::traits::CommunicatorCollectives;
+        let started = Instant::now();
         let w = mpi::topology::SimpleCommunicator::world();
         let mine = v.to_vec();
         w.all_reduce_into(&mine[..], v, SystemOperation::max());
+        note_exchange(started);
     }
     fn min_u8(&self, v: &mut [u8]) {
         use mpi::collective::SystemOperation;
         use mpi::traits::CommunicatorCollectives;
+        let started = Instant::now();
         let w = mpi::topology::SimpleCommunicator::world();
         let mine = v.to_vec();
         w.all_reduce_into(&mine[..], v, SystemOperation::min());
+        note_exchange(started);
     }
     fn max_u64(&self, x: u64) -> u64 {
         use mpi::collective::SystemOperation;
         use mpi::traits::CommunicatorCollectives;
+        let started = Instant::now();
         let w = mpi::topology::SimpleCommunicator::world();
         let mut out = 0u64;
         w.all_reduce_into(&x, &mut out, SystemOperation::max());
+        note_exchange(started);
         out
     }
 }

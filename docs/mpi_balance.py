@@ -1,0 +1,113 @@
+#!/usr/bin/env python3
+"""Load balance and traffic of a distributed run against the rank count (README, "Running on a
+cluster"): runs sedov-3d and cloud-3d under `mpirun -n R` for R = 1..4 with a binary built with
+`--features mpi`, reads the lead's end-of-run line ("R ranks: P passes cut by active particles
+(busiest rank X the mean), M MB received by the lead (I items a pass), S s of its time in the
+exchange ...") and the job's CPU and wall time, and writes docs/mpi-balance.csv and
+docs/mpi-balance.svg (no plotting library needed).
+
+    cargo build --release --no-default-features --features mpi
+    python3 docs/mpi_balance.py target/release/blastwave
+
+The balance and the bytes are counts, the same on any machine; the times are this machine's, and
+above 2 ranks on 2 cores they are oversubscribed (not a speed).
+"""
+import csv
+import os
+import re
+import resource
+import subprocess
+import sys
+import time
+
+CASES = {
+    "sedov-3d": ["run", "sedov-3d", "--headless", "--threads", "1"],
+    "cloud-3d": ["run", "cloud-3d", "--headless", "--threads", "1", "--max-steps", "20"],
+}
+RANKS = [1, 2, 3, 4]
+LINE = re.compile(
+    r"(\d+) ranks: (\d+) passes cut by active particles \(busiest rank ([0-9.]+)x the mean\), ([0-9.]+) MB "
+    r"received by the lead \(([0-9.]+) items a pass\), ([0-9.]+) s of its time in the exchange"
+)
+
+
+def run(exe, ranks, args):
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", CI="1")
+    cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), exe] + args
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.monotonic()
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    wall = time.monotonic() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if out.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed ({out.returncode}):\n{out.stderr}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    m = LINE.search(out.stderr)
+    if ranks > 1 and not m:
+        sys.exit(f"{' '.join(cmd)}: no ranks line in:\n{out.stderr}")
+    if not m:
+        return dict(cpu_s=round(cpu, 2), wall_s=round(wall, 2), passes=0, balance=1.0, mb=0.0, items=0.0, exchange_s=0.0)
+    return dict(cpu_s=round(cpu, 2), wall_s=round(wall, 2), passes=int(m.group(2)), balance=float(m.group(3)),
+                mb=float(m.group(4)), items=float(m.group(5)), exchange_s=float(m.group(6)))
+
+
+def svg(rows, path):
+    """Three panels against R: the busiest rank over the mean, MB received by the lead, and the
+    items (particles' results, pairs, lists) it receives a pass: the volume a halo would carry."""
+    w, h, pad = 960, 300, 50
+    colours = {"sedov-3d": "#d62728", "cloud-3d": "#1f77b4"}
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">',
+             f'<rect width="{w}" height="{h}" fill="white"/>']
+    panels = [("busiest rank / mean", "balance", 1.0), ("MB received by the lead", "mb", 0.0),
+              ("items received a pass", "items", 0.0)]
+    pw = (w - (len(panels) + 1) * pad) / len(panels)
+    for k, (title, key, floor) in enumerate(panels):
+        x0 = pad + k * (pw + pad)
+        y0, y1 = h - pad, pad
+        top = max(r[key] for r in rows) * 1.1 or 1.0
+        lo = floor if key == "balance" else 0.0
+        if key == "balance":
+            top = max(top, 1.1)
+        sx = lambda r: x0 + (r - RANKS[0]) / (RANKS[-1] - RANKS[0]) * pw
+        sy = lambda v: y0 - (v - lo) / (top - lo) * (y0 - y1)
+        parts.append(f'<line x1="{x0}" y1="{y0}" x2="{x0 + pw}" y2="{y0}" stroke="black"/>')
+        parts.append(f'<line x1="{x0}" y1="{y0}" x2="{x0}" y2="{y1}" stroke="black"/>')
+        parts.append(f'<text x="{x0 + pw / 2}" y="{y1 - 15}" text-anchor="middle">{title}</text>')
+        for r in RANKS:
+            parts.append(f'<text x="{sx(r)}" y="{y0 + 16}" text-anchor="middle">{r}</text>')
+        parts.append(f'<text x="{x0 + pw / 2}" y="{y0 + 34}" text-anchor="middle">ranks</text>')
+        for t in range(5):
+            v = lo + (top - lo) * t / 4
+            parts.append(f'<text x="{x0 - 6}" y="{sy(v) + 4}" text-anchor="end">{v:.3g}</text>')
+        for case, colour in colours.items():
+            pts = [(sx(r["ranks"]), sy(r[key])) for r in rows if r["case"] == case]
+            parts.append('<polyline fill="none" stroke="{}" stroke-width="2" points="{}"/>'.format(
+                colour, " ".join(f"{x:.1f},{y:.1f}" for x, y in pts)))
+            for x, y in pts:
+                parts.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="3" fill="{colour}"/>')
+    for i, (case, colour) in enumerate(colours.items()):
+        parts.append(f'<text x="{w - pad - 80}" y="{pad + 20 + 16 * i}" fill="{colour}">{case}</text>')
+    parts.append("</svg>")
+    with open(path, "w") as f:
+        f.write("\n".join(parts) + "\n")
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    exe = sys.argv[1]
+    here = os.path.dirname(os.path.abspath(__file__))
+    rows = []
+    for case, args in CASES.items():
+        for ranks in RANKS:
+            rows.append(dict(case=case, ranks=ranks, **run(exe, ranks, args)))
+            print(rows[-1], flush=True)
+    with open(os.path.join(here, "mpi-balance.csv"), "w", newline="") as f:
+        wr = csv.DictWriter(f, fieldnames=list(rows[0]))
+        wr.writeheader()
+        wr.writerows(rows)
+    svg(rows, os.path.join(here, "mpi-balance.svg"))
+
+
+if __name__ == "__main__":
+    main()
