@@ -8,6 +8,7 @@ docs/mpi-balance.svg (no plotting library needed).
 
     cargo build --release --no-default-features --features mpi
     python3 docs/mpi_balance.py target/release/blastwave
+    python3 docs/mpi_balance.py --plot      # redraw the figure from the csv
 
 The balance and the bytes are counts, the same on any machine; the times are this machine's, and
 above 2 ranks on 2 cores they are oversubscribed (not a speed).
@@ -21,7 +22,7 @@ import sys
 import time
 
 CASES = {
-    "sedov-3d": ["run", "sedov-3d", "--headless", "--threads", "1"],
+    "sedov-3d": ["run", "sedov-3d", "--headless", "--threads", "1", "--t-end", "0.05"],
     "cloud-3d": ["run", "cloud-3d", "--headless", "--threads", "1", "--max-steps", "20"],
 }
 RANKS = [1, 2, 3, 4]
@@ -54,7 +55,7 @@ def run(exe, ranks, args):
 def svg(rows, path):
     """Three panels against R: the busiest rank over the mean, MB received by the lead, and the
     items (particles' results, pairs, lists) it receives a pass: the volume a halo would carry."""
-    w, h, pad = 960, 300, 50
+    w, h, pad = 1000, 300, 60
     colours = {"sedov-3d": "#d62728", "cloud-3d": "#1f77b4"}
     parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">',
              f'<rect width="{w}" height="{h}" fill="white"/>']
@@ -78,7 +79,8 @@ def svg(rows, path):
         parts.append(f'<text x="{x0 + pw / 2}" y="{y0 + 34}" text-anchor="middle">ranks</text>')
         for t in range(5):
             v = lo + (top - lo) * t / 4
-            parts.append(f'<text x="{x0 - 6}" y="{sy(v) + 4}" text-anchor="end">{v:.3g}</text>')
+            label = f"{v:,.0f}" if top > 100 else f"{v:.3g}"
+            parts.append(f'<text x="{x0 - 6}" y="{sy(v) + 4}" text-anchor="end">{label}</text>')
         for case, colour in colours.items():
             pts = [(sx(r["ranks"]), sy(r[key])) for r in rows if r["case"] == case]
             parts.append('<polyline fill="none" stroke="{}" stroke-width="2" points="{}"/>'.format(
@@ -86,7 +88,7 @@ def svg(rows, path):
             for x, y in pts:
                 parts.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="3" fill="{colour}"/>')
     for i, (case, colour) in enumerate(colours.items()):
-        parts.append(f'<text x="{w - pad - 80}" y="{pad + 20 + 16 * i}" fill="{colour}">{case}</text>')
+        parts.append(f'<text x="{pad + 20}" y="{pad + 20 + 16 * i}" fill="{colour}">{case}</text>')
     parts.append("</svg>")
     with open(path, "w") as f:
         f.write("\n".join(parts) + "\n")
@@ -97,6 +99,11 @@ def main():
         sys.exit(__doc__)
     exe = sys.argv[1]
     here = os.path.dirname(os.path.abspath(__file__))
+    if exe == "--plot":  # redraw the figure from docs/mpi-balance.csv
+        with open(os.path.join(here, "mpi-balance.csv")) as f:
+            rows = [{k: (v if k == "case" else float(v)) for k, v in r.items()} for r in csv.DictReader(f)]
+        svg(rows, os.path.join(here, "mpi-balance.svg"))
+        return
     rows = []
     for case, args in CASES.items():
         for ranks in RANKS:
