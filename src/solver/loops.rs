@@ -333,15 +333,23 @@ struct Cut {
 }
 
 impl Cut {
-    /// The cut of `groups` (which tile the indices in order), balanced by active particles.
+    /// The cut of a pass's `groups` (which tile the indices in order), balanced by active
+    /// particles and booked in the traffic's balance.
     fn of(groups: &[Range<usize>], work: &Work<'_>) -> Cut {
+        Cut::by(groups, |i| work.is_active(i), true)
+    }
+
+    /// The cut of `groups` balanced by the particles `counts` names; `note`: book it as a pass.
+    fn by(groups: &[Range<usize>], counts: impl Fn(usize) -> bool, note: bool) -> Cut {
         let ranks = distributed::ranks();
         if ranks.size() == 1 {
             return Cut { ranges: std::iter::once(0..groups.len()).collect(), rank: 0 };
         }
-        let weight = |g: usize| groups[g].clone().filter(|&i| work.is_active(i)).count();
+        let weight = |g: usize| groups[g].clone().filter(|&i| counts(i)).count();
         let ranges = distributed::shares(groups.len(), weight, ranks.size());
-        distributed::note_pass(ranges.iter().map(|r| r.clone().map(weight).sum()));
+        if note {
+            distributed::note_pass(ranges.iter().map(|r| r.clone().map(weight).sum()));
+        }
         Cut { ranges, rank: ranks.rank() }
     }
 
@@ -993,6 +1001,9 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         // the pass's groups, which its pairs follow; each kicked particle is applied in its own
         let groups = &self.pass_groups;
         let n = pos.len();
+        // a distributed run cuts the groups by their members: each rank kicks its own range's
+        // (every input is the same on every rank) and the ranks then share them
+        let cut = Cut::by(groups, member, false);
         let split = |parts, state, booked| {
             split_groups(parts, groups)
                 .into_par_iter()
@@ -1015,28 +1026,33 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                     })
                 };
                 let (start, from) = transpose(n, rows, |x| !active[x]);
-                split(parts, state, booked).zip(self.pairs.par_iter()).for_each(|((((gp, gc), gb), g), r)| {
-                    // the offset of the next active member's row in r.idx, and its index in r.lens
-                    let (mut at, mut row) = (0usize, 0usize);
-                    for (k, x) in g.clone().enumerate() {
-                        if !member(x) {
-                            continue; // inactive: it has no row
+                split(parts, state, booked).zip(self.pairs.par_iter()).enumerate().for_each(
+                    |(gi, ((((gp, gc), gb), g), r))| {
+                        if !cut.mine(gi) {
+                            return;
                         }
-                        let mut e = Exchange::default();
-                        let partners = if active[x] {
-                            let len = r.lens[row] as usize;
-                            row += 1;
-                            at += len;
-                            &r.idx[at - len..at]
-                        } else {
-                            &from[start[x] as usize..start[x + 1] as usize]
-                        };
-                        for &y in partners {
-                            kick(&mut e, x, y as usize);
+                        // the offset of the next active member's row in r.idx, and its index in r.lens
+                        let (mut at, mut row) = (0usize, 0usize);
+                        for (k, x) in g.clone().enumerate() {
+                            if !member(x) {
+                                continue; // inactive: it has no row
+                            }
+                            let mut e = Exchange::default();
+                            let partners = if active[x] {
+                                let len = r.lens[row] as usize;
+                                row += 1;
+                                at += len;
+                                &r.idx[at - len..at]
+                            } else {
+                                &from[start[x] as usize..start[x + 1] as usize]
+                            };
+                            for &y in partners {
+                                kick(&mut e, x, y as usize);
+                            }
+                            gb[k] = apply(x, &mut gp[k], &mut gc[k], &e);
                         }
-                        gb[k] = apply(x, &mut gp[k], &mut gc[k], &e);
-                    }
-                });
+                    },
+                );
             }
             Partners::Candidates(lists) => {
                 // each group's centre as the pass took it: every pair test below is the pass's,
@@ -1051,9 +1067,12 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                 let rows = || lists.iter().enumerate().map(|(gi, l)| (gi as u32, l.iter()));
                 let (start, from) = transpose(n, rows, |x| !active[x] && member(x));
                 let s2 = |i: usize| support[i] * support[i];
-                split(parts, state, booked).zip(lists.par_iter().zip(centers.par_iter())).for_each_init(
+                split(parts, state, booked).zip(lists.par_iter().zip(centers.par_iter())).enumerate().for_each_init(
                     || (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
-                    |(cand, cpos, cval, hits), ((((gp, gc), gb), g), (list, center))| {
+                    |(cand, cpos, cval, hits), (gi, ((((gp, gc), gb), g), (list, center)))| {
+                        if !cut.mine(gi) {
+                            return;
+                        }
                         if let Some(c) = center {
                             list.decode_into(cand);
                             gather_beside(domain, *c, cand, pos, s2, cpos, cval);
@@ -1094,6 +1113,12 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                     },
                 );
             }
+        }
+        if !cut.alone() {
+            let mine = cut.particles(groups, n);
+            distributed::share_where(parts, &mine, member);
+            distributed::share_where(state, &mine, member);
+            distributed::share_where(booked, &mine, member);
         }
     }
 
