@@ -288,22 +288,10 @@ impl Ranks for World {
         out
     }
     fn max_u8(&self, v: &mut [u8]) {
-        use mpi::collective::SystemOperation;
-        use mpi::traits::CommunicatorCollectives;
-        let started = Instant::now();
-        let w = mpi::topology::SimpleCommunicator::world();
-        let mine = v.to_vec();
-        w.all_reduce_into(&mine[..], v, SystemOperation::max());
-        note_exchange(started);
+        reduce_u8(v, mpi::collective::SystemOperation::max());
     }
     fn min_u8(&self, v: &mut [u8]) {
-        use mpi::collective::SystemOperation;
-        use mpi::traits::CommunicatorCollectives;
-        let started = Instant::now();
-        let w = mpi::topology::SimpleCommunicator::world();
-        let mine = v.to_vec();
-        w.all_reduce_into(&mine[..], v, SystemOperation::min());
-        note_exchange(started);
+        reduce_u8(v, mpi::collective::SystemOperation::min());
     }
     fn max_u64(&self, x: u64) -> u64 {
         use mpi::collective::SystemOperation;
@@ -315,6 +303,17 @@ impl Ranks for World {
         note_exchange(started);
         out
     }
+}
+
+/// `v` reduced elementwise by `op` over every rank, in place.
+#[cfg(feature = "mpi")]
+fn reduce_u8(v: &mut [u8], op: mpi::collective::SystemOperation) {
+    use mpi::traits::CommunicatorCollectives;
+    let started = Instant::now();
+    let w = mpi::topology::SimpleCommunicator::world();
+    let mine = v.to_vec();
+    w.all_reduce_into(&mine[..], v, op);
+    note_exchange(started);
 }
 
 #[cfg(test)]

@@ -345,10 +345,11 @@ impl Cut {
         if ranks.size() == 1 {
             return Cut { ranges: std::iter::once(0..groups.len()).collect(), rank: 0 };
         }
-        let weight = |g: usize| groups[g].clone().filter(|&i| counts(i)).count();
-        let ranges = distributed::shares(groups.len(), weight, ranks.size());
+        // each group's weight counted once, for the cut and for the balance it books
+        let weight: Vec<usize> = groups.iter().map(|g| g.clone().filter(|&i| counts(i)).count()).collect();
+        let ranges = distributed::shares(groups.len(), |g| weight[g], ranks.size());
         if note {
-            distributed::note_pass(ranges.iter().map(|r| r.clone().map(weight).sum()));
+            distributed::note_pass(ranges.iter().map(|r| weight[r.clone()].iter().sum()));
         }
         Cut { ranges, rank: ranks.rank() }
     }
