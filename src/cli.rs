@@ -822,17 +822,36 @@ fn run_built(
     }
     output.report();
     let ranks = blastwave::distributed::ranks();
+    // collective: every rank ends its scenes here (a rank's own error has aborted the job)
+    let busy = if ranks.size() > 1 { blastwave::distributed::busy_seconds() } else { Vec::new() };
     if ranks.size() > 1 && !c.quiet {
         let t = blastwave::distributed::traffic();
+        let most = busy.iter().copied().fold(0.0, f64::max);
+        let mean = busy.iter().sum::<f64>() / busy.len() as f64;
         eprintln!(
             "{} ranks: {} passes cut by active particles (busiest rank {:.3}x the mean), {:.1} MB received by the \
-             lead ({:.0} items a pass), {:.2} s of its time in the exchange (waiting for the slowest rank included)",
+             lead ({:.0} items a pass), {:.2} s of its time in the exchange (waiting for the slowest rank included); \
+             each rank's own share of the passes took {} s (busiest {:.3}x the mean; pass by pass the slowest \
+             {:.3}x)",
             ranks.size(),
             t.passes,
             t.imbalance(ranks.size()),
             t.received as f64 / 1e6,
             t.items as f64 / t.passes.max(1) as f64,
-            t.exchange_s
+            t.exchange_s,
+            busy.iter().map(|b| format!("{b:.2}")).collect::<Vec<_>>().join(" / "),
+            if mean > 0.0 { most / mean } else { 1.0 },
+            t.time_imbalance(ranks.size())
+        );
+        // where the rest of the time goes: what is left after the own shares and the exchange
+        // is done whole on every rank (the replicated part of a strong-scaling estimate)
+        let [smoothing, passes, pairs] = t.phase_s;
+        eprintln!(
+            "the lead's {wall:.2} s: h iteration {smoothing:.2} s, density and force passes {passes:.2} s, pair \
+             exchange {pairs:.2} s (of these, its own shares {:.2} s and exchanging results {:.2} s), the rest {:.2} s",
+            t.busy_s,
+            t.exchange_s,
+            wall - smoothing - passes - pairs
         );
     }
     if compare {

@@ -14,6 +14,14 @@ pub fn encode<T: Serialize + ?Sized>(value: &T) -> Result<Vec<u8>> {
         .map_err(|e| Error::Io { context: "encoding the state".into(), source: std::io::Error::other(e) })
 }
 
+/// [`encode`] appending to `out` (after what it holds).
+pub fn encode_into<T: Serialize + ?Sized>(value: &T, out: &mut Vec<u8>) -> Result<()> {
+    let taken = std::mem::take(out);
+    *out = postcard::to_extend(value, taken)
+        .map_err(|e| Error::Io { context: "encoding the state".into(), source: std::io::Error::other(e) })?;
+    Ok(())
+}
+
 /// The value encoded in `bytes`, which must hold exactly one (trailing bytes are an error);
 /// `what` names it in the error (bad input: exit 2).
 pub fn decode<T: DeserializeOwned>(bytes: &[u8], what: &str) -> Result<T> {
@@ -37,6 +45,15 @@ mod tests {
             v.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
             back.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
         );
+    }
+
+    #[test]
+    fn encode_into_appends_what_encode_makes() {
+        let v = (7u32, vec![0.5f64, -3.25], "x".to_owned());
+        let mut out = vec![1u8, 2, 3];
+        encode_into(&v, &mut out).expect("encode");
+        assert_eq!(out[..3], [1, 2, 3]);
+        assert_eq!(out[3..], encode(&v).expect("encode")[..]);
     }
 
     #[test]

@@ -130,16 +130,24 @@ pub fn share_where<T: Serialize + DeserializeOwned>(
     }
     let started = Instant::now();
     let mine: Vec<&T> = ranges[r.rank()].clone().filter(|&i| keep(i)).map(|i| &items[i]).collect();
-    let bytes = crate::codec::encode(&mine).unwrap_or_else(|e| panic!("sharing a pass's results: {e}"));
+    // ahead of the items, the time of this rank's share of the pass just ended (0 after the
+    // first share of a pass): every rank learns each pass's slowest rank
+    let mut bytes = PENDING_NS.swap(0, Ordering::Relaxed).to_le_bytes().to_vec();
+    crate::codec::encode_into(&mine, &mut bytes).unwrap_or_else(|e| panic!("sharing a pass's results: {e}"));
     drop(mine);
     let all = r.all_gather(&bytes);
     note_traffic(all.iter().map(Vec::len).sum::<usize>() - bytes.len());
+    let times: Vec<u64> = all.iter().map(|b| b.first_chunk::<8>().map_or(0, |h| u64::from_le_bytes(*h))).collect();
+    if times.iter().any(|&t| t > 0) {
+        PASS_MAX_NS.fetch_add(times.iter().copied().max().unwrap_or(0), Ordering::Relaxed);
+        PASS_SUM_NS.fetch_add(times.iter().sum(), Ordering::Relaxed);
+    }
     for (k, (got, range)) in all.iter().zip(ranges).enumerate() {
         if k == r.rank() {
             continue;
         }
-        let theirs: Vec<T> =
-            crate::codec::decode(got, "a rank's results").unwrap_or_else(|e| panic!("rank {k} sent: {e}"));
+        let theirs: Vec<T> = crate::codec::decode(got.get(8..).unwrap_or_default(), "a rank's results")
+            .unwrap_or_else(|e| panic!("rank {k} sent: {e}"));
         let slots: Vec<usize> = range.clone().filter(|&i| keep(i)).collect();
         assert_eq!(theirs.len(), slots.len(), "rank {k} sent {} items for {} in {range:?}", theirs.len(), slots.len());
         ITEMS.fetch_add(theirs.len() as u64, Ordering::Relaxed);
@@ -167,12 +175,28 @@ pub struct Traffic {
     /// Seconds spent exchanging: encoding, MPI calls (waiting for the slowest rank included)
     /// and decoding.
     pub exchange_s: f64,
+    /// Seconds this rank spent on its own share of the cut passes (their loops over its
+    /// groups, without the exchange after them).
+    pub busy_s: f64,
+    /// Sums over the cut passes of the slowest rank's seconds in its share, and of every
+    /// rank's: their ratio times the ranks is the balance in time pass by pass (the waits).
+    pub slowest_s: f64,
+    /// See `slowest_s`.
+    pub shares_s: f64,
+    /// Seconds in each [`Phase`], in its order.
+    pub phase_s: [f64; 3],
 }
 
 impl Traffic {
     /// The busiest rank's updates over the mean rank's (1: perfect balance).
     pub fn imbalance(&self, size: usize) -> f64 {
         if self.updates == 0 { 1.0 } else { self.busiest as f64 * size as f64 / self.updates as f64 }
+    }
+
+    /// Pass by pass, the slowest rank's time in its share over the mean rank's, weighted by the
+    /// passes' times (1: no rank ever waited for another's share).
+    pub fn time_imbalance(&self, size: usize) -> f64 {
+        if self.shares_s > 0.0 { self.slowest_s * size as f64 / self.shares_s } else { 1.0 }
     }
 }
 
@@ -182,10 +206,68 @@ static BUSIEST: AtomicU64 = AtomicU64::new(0);
 static UPDATES: AtomicU64 = AtomicU64::new(0);
 static ITEMS: AtomicU64 = AtomicU64::new(0);
 static EXCHANGE_NS: AtomicU64 = AtomicU64::new(0);
+static BUSY_NS: AtomicU64 = AtomicU64::new(0);
+/// This rank's time in its share of the pass that has just ended, not yet sent.
+static PENDING_NS: AtomicU64 = AtomicU64::new(0);
+/// Sums over the cut passes of the slowest rank's time in its share, and of all ranks'.
+static PASS_MAX_NS: AtomicU64 = AtomicU64::new(0);
+static PASS_SUM_NS: AtomicU64 = AtomicU64::new(0);
 
 /// Books the time since `started` as exchange time.
 fn note_exchange(started: Instant) {
     EXCHANGE_NS.fetch_add(started.elapsed().as_nanos() as u64, Ordering::Relaxed);
+}
+
+/// The parts of a step timed for the lead's account of where a distributed run's time goes
+/// (each rank's own shares are inside them, see [`note_busy`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// The h iteration of the set-up (and of each regrowth of the box).
+    Smoothing,
+    /// The density and force passes, with what every rank prepares for them (views, supports,
+    /// the neighbour index) and the exchange of their results.
+    Passes,
+    /// Individual stepping's pair exchange, with its transposition and shares.
+    PairExchange,
+}
+
+static PHASE_NS: [AtomicU64; 3] = [AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0)];
+
+/// Times a phase until dropped.
+pub struct PhaseTimer {
+    phase: Phase,
+    started: Instant,
+}
+
+impl Drop for PhaseTimer {
+    fn drop(&mut self) {
+        PHASE_NS[self.phase as usize].fetch_add(self.started.elapsed().as_nanos() as u64, Ordering::Relaxed);
+    }
+}
+
+/// Starts timing `phase` (booked when the timer is dropped).
+pub fn time(phase: Phase) -> PhaseTimer {
+    PhaseTimer { phase, started: Instant::now() }
+}
+
+/// Books the time since `started` as this rank's own work in a cut pass: what the ranks'
+/// balance in time is measured by (see [`busy_seconds`]).
+pub fn note_busy(started: Instant) {
+    // at least 1 ns: a zero says "no pass" to the ranks it is sent to
+    let ns = (started.elapsed().as_nanos() as u64).max(1);
+    BUSY_NS.fetch_add(ns, Ordering::Relaxed);
+    PENDING_NS.store(ns, Ordering::Relaxed);
+}
+
+/// Every rank's seconds of own work in the cut passes so far, in rank order: the balance the
+/// cut achieved in time, which its count of active particles only predicts. Collective.
+pub fn busy_seconds() -> Vec<f64> {
+    let mine = traffic().busy_s;
+    ranks()
+        .all_gather(&mine.to_le_bytes())
+        .iter()
+        .map(|b| b.as_slice().try_into().map_or(f64::NAN, f64::from_le_bytes))
+        .collect()
 }
 
 fn note_traffic(bytes: usize) {
@@ -213,6 +295,10 @@ pub fn traffic() -> Traffic {
         updates: UPDATES.load(Ordering::Relaxed),
         items: ITEMS.load(Ordering::Relaxed),
         exchange_s: EXCHANGE_NS.load(Ordering::Relaxed) as f64 * 1e-9,
+        busy_s: BUSY_NS.load(Ordering::Relaxed) as f64 * 1e-9,
+        slowest_s: PASS_MAX_NS.load(Ordering::Relaxed) as f64 * 1e-9,
+        shares_s: PASS_SUM_NS.load(Ordering::Relaxed) as f64 * 1e-9,
+        phase_s: PHASE_NS.each_ref().map(|a| a.load(Ordering::Relaxed) as f64 * 1e-9),
     }
 }
 

@@ -167,6 +167,16 @@ impl Near {
     }
 }
 
+/// How [`initial`]'s sums are spread over processes: `mine(g)` says whether group g is this
+/// process's to sum, and `share` fills in the others' sums after each iteration (in one
+/// process: every group, and nothing). Every process then updates every h alike.
+pub struct Spread<'a> {
+    /// Whether group g (an index into the groups) is this process's.
+    pub mine: &'a (dyn Fn(usize) -> bool + Sync),
+    /// Gives this process the sums of every other's groups.
+    pub share: &'a dyn Fn(&mut [DensitySum]),
+}
+
 /// Iterates h = hfact (m / rho(h))^(1/d) to consistency, each step by a factor between
 /// [`INITIAL_H_SHRINK`] and [`INITIAL_H_GROW`]; returns the densities and neighbour counts of the
 /// last iteration (at the h before its update). One candidate query serves each group of
@@ -181,6 +191,7 @@ pub fn initial<V: Point, K: Kernel>(
     h: &mut [f64],
     hfact: f64,
     groups: &[Range<usize>],
+    spread: &Spread<'_>,
 ) -> Vec<DensitySum> {
     let d = V::DIM;
     let mut sums = vec![DensitySum::default(); pos.len()];
@@ -190,9 +201,12 @@ pub fn initial<V: Point, K: Kernel>(
     let search = Search::build(method, pos, &radius).with_domain(*domain);
     for _ in 0..INITIAL_H_ITERATIONS {
         let hs = &*h;
-        split_groups(&mut sums, groups).into_par_iter().zip(groups.par_iter()).for_each_init(
+        split_groups(&mut sums, groups).into_par_iter().zip(groups.par_iter()).enumerate().for_each_init(
             || (search.scratch(), Vec::new()),
-            |(scratch, out), (gs, g)| {
+            |(scratch, out), (gi, (gs, g))| {
+                if !(spread.mine)(gi) {
+                    return;
+                }
                 // a group straddling a face counts its members as their copies nearest the first
                 let Some(bounds) = domain.bounds_of(pos[g.clone()].iter().copied()).get() else { return };
                 let (center, half) = bounds.sphere();
@@ -203,6 +217,7 @@ pub fn initial<V: Point, K: Kernel>(
                 }
             },
         );
+        (spread.share)(&mut sums);
         let worst = h
             .par_iter_mut()
             .zip(sums.par_iter())

@@ -26,7 +26,7 @@ use crate::space::Vector;
 
 /// The density estimate every scheme shares, summed by the machinery over the neighbours inside
 /// the support: rho_i = sum_j m_j W(r_ij, h_i), its h-derivative, and the neighbour count.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DensitySum {
     /// Density rho_i (mass / length^d).
     pub rho: f64,

@@ -8,8 +8,8 @@
 //! compiled once per dimension, and each scheme's loops once per (dimension, kernel, scheme).
 
 use std::ops::Range;
-
 use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
+use std::time::Instant;
 
 use rayon::prelude::*;
 
@@ -546,6 +546,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
             parts.par_iter().zip(self.extra.par_iter()).map(|(p, x)| scheme.density_nbr(p, x)).collect();
         let d = V::DIM;
         let (domain, widest) = (&self.domain, &self.widest);
+        let started = Instant::now();
         split_groups(parts, work.groups)
             .into_par_iter()
             .zip(split_groups(&mut self.extra, work.groups))
@@ -617,6 +618,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                 },
             );
         if !cut.alone() {
+            distributed::note_busy(started);
             // only the active particles have changed
             let mine = cut.particles(work.groups, parts.len());
             distributed::share_where(parts, &mine, |i| work.is_active(i));
@@ -709,6 +711,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         // a busy pass of individual stepping keeps every group's candidates for its exchange
         let keep = work.reuse_search && !record;
         self.pairs.resize_with(work.groups.len(), GroupPairs::default);
+        let started = Instant::now();
         split_groups(parts, work.groups)
             .into_par_iter()
             .zip(split_groups(&mut self.extra, work.groups))
@@ -802,6 +805,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                 },
             );
         if !cut.alone() {
+            distributed::note_busy(started);
             // the pair exchange after it runs on every rank: it needs every group's pairs
             let mine = cut.particles(work.groups, n);
             distributed::share_where(parts, &mine, |i| work.is_active(i));
@@ -844,6 +848,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
     }
 
     fn initialise(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, groups: &[Range<usize>]) {
+        let _timer = distributed::time(distributed::Phase::Smoothing);
         self.extra = parts.iter().map(|p| self.scheme.init_extra(p)).collect();
         let pos: Vec<V> = parts.iter().map(|p| p.pos).collect();
         let mass: Vec<f64> = parts.iter().map(|p| p.mass).collect();
@@ -853,8 +858,27 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         let (size, spread) = self.grouping;
         let groups = active_groups(groups, |_| true, &pos, &reach, size, spread);
         drop(reach);
-        let sums =
-            smoothing::initial::<V, S::Kernel>(method, &self.domain, &pos, &mass, &mut h, self.scheme.hfact(), &groups);
+        // a distributed run cuts each iteration's sums by particles (all are summed)
+        let cut = Cut::by(&groups, |_| true, false);
+        let mine = cut.particles(&groups, pos.len());
+        let spread = smoothing::Spread {
+            mine: &|g| cut.mine(g),
+            share: &|sums| {
+                if !cut.alone() {
+                    distributed::share(sums, &mine);
+                }
+            },
+        };
+        let sums = smoothing::initial::<V, S::Kernel>(
+            method,
+            &self.domain,
+            &pos,
+            &mass,
+            &mut h,
+            self.scheme.hfact(),
+            &groups,
+            &spread,
+        );
         for ((p, h), s) in parts.iter_mut().zip(h).zip(sums) {
             p.h = h;
             p.rho = s.rho;
@@ -883,6 +907,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
     }
 
     fn evaluate(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, work: &Work<'_>) {
+        let _timer = distributed::time(distributed::Phase::Passes);
         // the exchange drops the view it served; a pass with no exchange after it leaves one
         self.last = None;
         // every drift ends here before its positions are used: bring them back into the box
@@ -965,6 +990,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         apply: &Apply<'_, V>,
         booked: &mut [f64],
     ) {
+        let _timer = distributed::time(distributed::Phase::PairExchange);
         // the view serves this exchange only: dropped at its end, so that its lists and copies
         // are not held between steps (where frames and snapshots are made)
         let Some(view) = self.last.take() else {
@@ -1012,7 +1038,8 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                 .zip(split_groups(booked, groups))
                 .zip(groups.par_iter())
         };
-        match partners {
+        // the rank's own work starts after the transposition, which every rank does whole
+        let started = match partners {
             Partners::Recorded => {
                 // an active member's partners are its row; an inactive one's, every active y
                 // whose row holds it, ascending (the groups cover the indices in order)
@@ -1027,6 +1054,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                     })
                 };
                 let (start, from) = transpose(n, rows, |x| !active[x]);
+                let started = Instant::now();
                 split(parts, state, booked).zip(self.pairs.par_iter()).enumerate().for_each(
                     |(gi, ((((gp, gc), gb), g), r))| {
                         if !cut.mine(gi) {
@@ -1054,6 +1082,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                         }
                     },
                 );
+                started
             }
             Partners::Candidates(lists) => {
                 // each group's centre as the pass took it: every pair test below is the pass's,
@@ -1068,6 +1097,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                 let rows = || lists.iter().enumerate().map(|(gi, l)| (gi as u32, l.iter()));
                 let (start, from) = transpose(n, rows, |x| !active[x] && member(x));
                 let s2 = |i: usize| support[i] * support[i];
+                let started = Instant::now();
                 split(parts, state, booked).zip(lists.par_iter().zip(centers.par_iter())).enumerate().for_each_init(
                     || (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
                     |(cand, cpos, cval, hits), (gi, ((((gp, gc), gb), g), (list, center)))| {
@@ -1113,9 +1143,11 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                         }
                     },
                 );
+                started
             }
-        }
+        };
         if !cut.alone() {
+            distributed::note_busy(started);
             let mine = cut.particles(groups, n);
             distributed::share_where(parts, &mine, member);
             distributed::share_where(state, &mine, member);
