@@ -7,9 +7,10 @@
 //! into one contiguous range of groups a rank ([`shares`], balanced by active particles, the
 //! particle updates); each rank evaluates its range exactly as one process would and the ranks
 //! then exchange their ranges ([`Ranks::all_gather`]). Every sum is the one-process sum in the
-//! one-process order, so a run on R ranks gives the bits of one. The rest of a step (drift,
-//! kicks, clocks, the pair exchange of individual stepping, the set-up's h iteration) runs on
-//! every rank; memory per rank does not shrink.
+//! one-process order, so a run on R ranks gives the bits of one. Individual stepping's pair
+//! exchange and the set-up's h iteration are cut the same way. The rest of a step (drift,
+//! prediction, kicks, clocks, the neighbour index) runs on every rank; memory per rank does not
+//! shrink.
 //!
 //! Without the feature, or on one rank, [`ranks`] is the single process and nothing is sent.
 
