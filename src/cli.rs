@@ -822,10 +822,9 @@ fn run_built(
     }
     output.report();
     let ranks = blastwave::distributed::ranks();
-    // collective: every rank ends its scenes here (a rank's own error has aborted the job)
-    let busy = if ranks.size() > 1 { blastwave::distributed::busy_seconds() } else { Vec::new() };
     if ranks.size() > 1 && !c.quiet {
         let t = blastwave::distributed::traffic();
+        let busy = blastwave::distributed::busy_seconds();
         let most = busy.iter().copied().fold(0.0, f64::max);
         let mean = busy.iter().sum::<f64>() / busy.len() as f64;
         eprintln!(
@@ -849,7 +848,7 @@ fn run_built(
         eprintln!(
             "the lead's {wall:.2} s: h iteration {smoothing:.2} s, density and force passes {passes:.2} s, pair \
              exchange {pairs:.2} s (of these, its own shares {:.2} s and exchanging results {:.2} s), the rest {:.2} s",
-            t.busy_s,
+            busy.get(ranks.rank()).copied().unwrap_or(0.0),
             t.exchange_s,
             wall - smoothing - passes - pairs
         );

@@ -10,16 +10,17 @@ use crate::error::{Error, Result};
 
 /// `value` as bytes.
 pub fn encode<T: Serialize + ?Sized>(value: &T) -> Result<Vec<u8>> {
-    postcard::to_allocvec(value)
-        .map_err(|e| Error::Io { context: "encoding the state".into(), source: std::io::Error::other(e) })
+    postcard::to_allocvec(value).map_err(encoding_error)
 }
 
 /// [`encode`] appending to `out` (after what it holds).
 pub fn encode_into<T: Serialize + ?Sized>(value: &T, out: &mut Vec<u8>) -> Result<()> {
-    let taken = std::mem::take(out);
-    *out = postcard::to_extend(value, taken)
-        .map_err(|e| Error::Io { context: "encoding the state".into(), source: std::io::Error::other(e) })?;
+    *out = postcard::to_extend(value, std::mem::take(out)).map_err(encoding_error)?;
     Ok(())
+}
+
+fn encoding_error(e: postcard::Error) -> Error {
+    Error::Io { context: "encoding the state".into(), source: std::io::Error::other(e) }
 }
 
 /// The value encoded in `bytes`, which must hold exactly one (trailing bytes are an error);

@@ -15,8 +15,8 @@
 //! Without the feature, or on one rank, [`ranks`] is the single process and nothing is sent.
 
 use std::ops::Range;
-use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Mutex, OnceLock};
 use std::time::Instant;
 
 use serde::Serialize;
@@ -142,6 +142,9 @@ pub fn share_where<T: Serialize + DeserializeOwned>(
     if times.iter().any(|&t| t > 0) {
         PASS_MAX_NS.fetch_add(times.iter().copied().max().unwrap_or(0), Ordering::Relaxed);
         PASS_SUM_NS.fetch_add(times.iter().sum(), Ordering::Relaxed);
+        let mut by_rank = BUSY_NS.lock().unwrap_or_else(|e| e.into_inner());
+        by_rank.resize(times.len(), 0);
+        by_rank.iter_mut().zip(&times).for_each(|(b, t)| *b += t);
     }
     for (k, (got, range)) in all.iter().zip(ranges).enumerate() {
         if k == r.rank() {
@@ -176,9 +179,6 @@ pub struct Traffic {
     /// Seconds spent exchanging: encoding, MPI calls (waiting for the slowest rank included)
     /// and decoding.
     pub exchange_s: f64,
-    /// Seconds this rank spent on its own share of the cut passes (their loops over its
-    /// groups, without the exchange after them).
-    pub busy_s: f64,
     /// Sums over the cut passes of the slowest rank's seconds in its share, and of every
     /// rank's: their ratio times the ranks is the balance in time pass by pass (the waits).
     pub slowest_s: f64,
@@ -207,7 +207,8 @@ static BUSIEST: AtomicU64 = AtomicU64::new(0);
 static UPDATES: AtomicU64 = AtomicU64::new(0);
 static ITEMS: AtomicU64 = AtomicU64::new(0);
 static EXCHANGE_NS: AtomicU64 = AtomicU64::new(0);
-static BUSY_NS: AtomicU64 = AtomicU64::new(0);
+/// Every rank's time in its own shares of the cut passes, summed from the passes' headers.
+static BUSY_NS: Mutex<Vec<u64>> = Mutex::new(Vec::new());
 /// This rank's time in its share of the pass that has just ended, not yet sent.
 static PENDING_NS: AtomicU64 = AtomicU64::new(0);
 /// Sums over the cut passes of the slowest rank's time in its share, and of all ranks'.
@@ -251,24 +252,18 @@ pub fn time(phase: Phase) -> PhaseTimer {
     PhaseTimer { phase, started: Instant::now() }
 }
 
-/// Books the time since `started` as this rank's own work in a cut pass: what the ranks'
-/// balance in time is measured by (see [`busy_seconds`]).
+/// Books the time since `started` as this rank's own work in a cut pass, sent ahead of the
+/// pass's first results: what the ranks' balance in time is measured by (see [`busy_seconds`]).
 pub fn note_busy(started: Instant) {
     // at least 1 ns: a zero says "no pass" to the ranks it is sent to
-    let ns = (started.elapsed().as_nanos() as u64).max(1);
-    BUSY_NS.fetch_add(ns, Ordering::Relaxed);
-    PENDING_NS.store(ns, Ordering::Relaxed);
+    PENDING_NS.store((started.elapsed().as_nanos() as u64).max(1), Ordering::Relaxed);
 }
 
-/// Every rank's seconds of own work in the cut passes so far, in rank order: the balance the
-/// cut achieved in time, which its count of active particles only predicts. Collective.
+/// Every rank's seconds of own work in the cut passes so far, in rank order (as every rank
+/// learnt them with the passes' results; empty in one process): the balance the cut achieved
+/// in time, which its count of active particles only predicts.
 pub fn busy_seconds() -> Vec<f64> {
-    let mine = traffic().busy_s;
-    ranks()
-        .all_gather(&mine.to_le_bytes())
-        .iter()
-        .map(|b| b.as_slice().try_into().map_or(f64::NAN, f64::from_le_bytes))
-        .collect()
+    BUSY_NS.lock().unwrap_or_else(|e| e.into_inner()).iter().map(|&ns| ns as f64 * 1e-9).collect()
 }
 
 fn note_traffic(bytes: usize) {
@@ -296,7 +291,6 @@ pub fn traffic() -> Traffic {
         updates: UPDATES.load(Ordering::Relaxed),
         items: ITEMS.load(Ordering::Relaxed),
         exchange_s: EXCHANGE_NS.load(Ordering::Relaxed) as f64 * 1e-9,
-        busy_s: BUSY_NS.load(Ordering::Relaxed) as f64 * 1e-9,
         slowest_s: PASS_MAX_NS.load(Ordering::Relaxed) as f64 * 1e-9,
         shares_s: PASS_SUM_NS.load(Ordering::Relaxed) as f64 * 1e-9,
         phase_s: PHASE_NS.each_ref().map(|a| a.load(Ordering::Relaxed) as f64 * 1e-9),
