@@ -86,7 +86,8 @@ impl<V: Point> Simulation<V> {
         }
         // the first kicks of the pairs whose particles start in different bins
         let touched: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
-        self.exchange(&tl, &active, &touched, &vec![0; n], 0);
+        let end: Vec<u64> = self.clocks.iter().map(|c| c.end).collect();
+        self.exchange(&tl, &active, &touched, &vec![0; n], &end, 0);
         self.timeline = Some(tl);
         Ok(())
     }
@@ -94,12 +95,20 @@ impl<V: Point> Simulation<V> {
     /// The pair exchange of the kicks at tick `now` (see [`Exchange`]), after the active
     /// particles' own kicks and new steps: every pair kicked on both particles for the interval
     /// of the shorter clock, and each particle's predicted velocity and u set to follow.
-    /// `begin`: the start of each particle's step that has just ended (active) or is running.
-    fn exchange(&mut self, tl: &Timeline, active: &[bool], touched: &[AtomicBool], begin: &[u64], now: u64) {
+    /// `begin`: the start of each particle's step that has just ended (active) or is running;
+    /// `end`: the end of each particle's step that is now running.
+    fn exchange(
+        &mut self,
+        tl: &Timeline,
+        active: &[bool],
+        touched: &[AtomicBool],
+        begin: &[u64],
+        end: &[u64],
+        now: u64,
+    ) {
         let n = self.particles.len();
         let energy = self.passes.has_energy();
-        let end: Vec<u64> = self.clocks.par_iter().map(|c| c.end).collect();
-        let pc = PairClocks { active, touched, begin, end: &end, now, tick: tl.tick };
+        let pc = PairClocks { active, touched, begin, end, now, tick: tl.tick };
         let tl = *tl;
         // each kicked particle's kicks applied as the exchange finds them (no buffer of them: it
         // held 17 MB at 56^3 in 3D, heaptrack), returning the energy its kick booked to u (mass
@@ -178,11 +187,24 @@ impl<V: Point> Simulation<V> {
         let n = self.particles.len();
         let energy = self.passes.has_energy();
         let next = self.clocks.par_iter().map(|c| c.end).min().unwrap_or(tl.end);
-        self.drift(tl.span(next - self.now));
-        let active: Vec<bool> = self.clocks.par_iter().map(|c| c.end == next).collect();
-        self.passes.predict(&mut self.particles, &active);
+        // what the step reads of the clocks before it changes them, in one sweep (a clock is
+        // 200 B in 3D: each sweep of one field of them was ~1% of sedov-3d's time at 56^3):
+        // who is active, the bins, and the steps' starts (the pairs' last kicks)
+        let mut active = vec![false; n];
+        let mut bins = vec![0u8; n];
+        let mut begin = vec![0u64; n];
+        self.clocks.par_iter().zip(active.par_iter_mut()).zip(bins.par_iter_mut()).zip(begin.par_iter_mut()).for_each(
+            |(((c, a), b), s)| {
+                *a = c.end == next;
+                *b = c.bin;
+                *s = c.begin;
+            },
+        );
+        // every particle drifted to `next`, and the inactive ones' derived quantities predicted,
+        // in one sweep
+        let drift = drifter::<V>(tl.span(next - self.now), energy);
+        self.passes.drift_predict(&mut self.particles, &self.clocks, &active, &drift);
 
-        let bins: Vec<u8> = self.clocks.par_iter().map(|c| c.bin).collect();
         let fastest: Vec<AtomicU8> = (0..n).into_par_iter().map(|_| AtomicU8::new(u8::MAX)).collect();
         let wake: Vec<AtomicU8> = (0..n).into_par_iter().map(|_| AtomicU8::new(u8::MAX)).collect();
         let touched: Vec<AtomicBool> = (0..n).into_par_iter().map(|_| AtomicBool::new(false)).collect();
@@ -190,43 +212,40 @@ impl<V: Point> Simulation<V> {
         let work = Work { groups: &self.groups, active: Some(&active), limiter: Some(limiter), reuse_search: true };
         self.passes.evaluate(&mut self.particles, self.opts.neighbours, &work);
 
-        // the closing half kick of the active particles, and the scheme's end of their steps
-        let mut step_dt = vec![0.0; n];
-        self.particles
-            .par_iter_mut()
-            .zip(self.clocks.par_iter_mut())
-            .zip(step_dt.par_iter_mut())
-            .zip(active.par_iter())
-            .for_each(|(((p, c), dt), &a)| {
-                if a {
-                    *dt = tl.span(c.end - c.begin);
-                    let kick = p.acc * (0.5 * *dt);
-                    if energy {
-                        c.v_seen = p.vel;
-                        c.work += p.vel.dot(kick);
-                    }
-                    p.vel = c.v_half + kick;
-                    if energy {
-                        p.u = c.u_half + p.dudt * (0.5 * *dt);
-                    }
-                }
-            });
-        self.passes.end_steps(&self.particles, &step_dt);
-
-        // their next steps
+        // the closing half kick of the active particles, the scheme's end of their steps and
+        // the criteria of their next (one sweep: each is a particle's own)
+        let kick = |i: usize, p: &mut Particle<V>, c: &mut Clock<V>| -> f64 {
+            if !active[i] {
+                return 0.0;
+            }
+            let dt = tl.span(c.end - c.begin);
+            let kick = p.acc * (0.5 * dt);
+            if energy {
+                c.v_seen = p.vel;
+                c.work += p.vel.dot(kick);
+            }
+            p.vel = c.v_half + kick;
+            if energy {
+                p.u = c.u_half + p.dudt * (0.5 * dt);
+            }
+            dt
+        };
         let factors = self.scene.physics.timestep_factors();
         let mut crit = vec![0.0; n];
-        self.passes.timesteps(&self.particles, &active, &factors, &mut crit);
+        self.passes.close_steps(&mut self.particles, &mut self.clocks, &kick, &factors, &mut crit);
         // the first active particle (in index order) whose step collapsed stops the run, before
         // any clock opens its next step
         if let Some(i) = (0..n).into_par_iter().find_first(|&i| active[i] && tl.bin_for(crit[i]).is_none()) {
             self.bin(&tl, i, crit[i])?;
         }
         let count = active.par_iter().filter(|&&a| a).count();
-        // the steps' starts before the active ones open their next (the pairs' last kicks)
-        let begin: Vec<u64> = self.clocks.par_iter().map(|c| c.begin).collect();
         self.clocks.par_iter_mut().zip(self.particles.par_iter()).enumerate().for_each(|(i, (c, p))| {
-            let Some(wanted) = tl.bin_for(crit[i]).filter(|_| active[i]) else { return };
+            // the active test first: bin_for's log2 for every inactive particle's infinite
+            // criterion was 3% of sedov-3d's time at 56^3
+            if !active[i] {
+                return;
+            }
+            let Some(wanted) = tl.bin_for(crit[i]) else { return };
             let limit = fastest[i].load(Ordering::Relaxed).saturating_add(LIMIT_BINS);
             let b = next_bin(wanted, limit, c.bin, next);
             c.open(&tl, next, b, p.vel, p.acc, p.u, p.dudt);
@@ -236,20 +255,31 @@ impl<V: Point> Simulation<V> {
         // Vecchia 2012): the step ends at the first end of a step of the bin the limiter allows
         // beside that neighbour. (Ending it with the neighbour's own next step, tried: 1.7x the
         // particle updates on sedov-3d for the same energy error.)
-        self.clocks.par_iter_mut().zip(wake.par_iter()).zip(active.par_iter()).for_each(|((c, w), &a)| {
-            let w = w.load(Ordering::Relaxed);
-            if a || w >= c.bin {
-                return;
-            }
-            let end = c.woken_end(next, w);
-            if end < c.end {
-                c.end = end;
-                c.bin = w;
-            }
-        });
+        // The same sweep reads the steps' ends for the exchange, and the shortest bin.
+        let mut end = vec![0u64; n];
+        let shortest = self
+            .clocks
+            .par_iter_mut()
+            .zip(wake.par_iter())
+            .zip(active.par_iter())
+            .zip(end.par_iter_mut())
+            .map(|(((c, w), &a), e)| {
+                let w = w.load(Ordering::Relaxed);
+                if !a && w < c.bin {
+                    let woken = c.woken_end(next, w);
+                    if woken < c.end {
+                        c.end = woken;
+                        c.bin = w;
+                    }
+                }
+                *e = c.end;
+                c.bin
+            })
+            .min()
+            .unwrap_or(MAX_BIN);
 
         // every pair on the shorter clock of its two particles (see `Exchange`)
-        self.exchange(&tl, &active, &touched, &begin, next);
+        self.exchange(&tl, &active, &touched, &begin, &end, next);
 
         self.now = next;
         self.time = tl.time(next);
@@ -257,35 +287,11 @@ impl<V: Point> Simulation<V> {
         self.updates += count as u64;
         self.active_last = count;
         self.updates_since_sort += count as u64;
-        let shortest = self.clocks.par_iter().map(|c| c.bin).min().unwrap_or(MAX_BIN);
         self.dt_last = tl.span(ticks(shortest));
         if self.opts.sort_every > 0 && self.updates_since_sort >= self.opts.sort_every * n as u64 {
             self.sort();
         }
         self.check()
-    }
-
-    /// Drifts every particle by `dt`: the position with its half-kicked velocity; velocity, u
-    /// and h with their last rates, and the density with h (rho h^d constant). A predicted h
-    /// that is not positive keeps the last one.
-    fn drift(&mut self, dt: f64) {
-        if dt == 0.0 {
-            return;
-        }
-        let energy = self.passes.has_energy();
-        let d = V::DIM as i32;
-        self.particles.par_iter_mut().zip(self.clocks.par_iter()).for_each(|(p, c)| {
-            p.pos += c.v_half * dt;
-            p.vel += (c.drift_acc + c.fine_acc) * dt;
-            if energy {
-                p.u += (c.drift_dudt + c.fine_dudt) * dt;
-            }
-            let h = p.h + p.dhdt * dt;
-            if h.is_finite() && h > 0.0 {
-                p.rho *= (p.h / h).powi(d);
-                p.h = h;
-            }
-        });
     }
 
     /// Particles per bin, entry k for a step of dt_max / 2^k (empty under global stepping).
@@ -301,6 +307,28 @@ impl<V: Point> Simulation<V> {
             out.pop();
         }
         out
+    }
+}
+
+/// The drift of a particle by `dt` (none if `dt` is 0): the position with its half-kicked
+/// velocity; velocity, u and h with their last rates, and the density with h (rho h^d
+/// constant). A predicted h that is not positive keeps the last one.
+fn drifter<V: Point>(dt: f64, energy: bool) -> impl Fn(&mut Particle<V>, &Clock<V>) + Sync {
+    let d = V::DIM as i32;
+    move |p, c| {
+        if dt == 0.0 {
+            return;
+        }
+        p.pos += c.v_half * dt;
+        p.vel += (c.drift_acc + c.fine_acc) * dt;
+        if energy {
+            p.u += (c.drift_dudt + c.fine_dudt) * dt;
+        }
+        let h = p.h + p.dhdt * dt;
+        if h.is_finite() && h > 0.0 {
+            p.rho *= (p.h / h).powi(d);
+            p.h = h;
+        }
     }
 }
 

@@ -59,10 +59,21 @@ pub(crate) trait Passes<V: Point>: Send {
     fn evaluate(&mut self, parts: &mut [Particle<V>], method: NeighbourMethod, work: &Work<'_>);
     /// The end of a step of `dt` (time-dependent switches).
     fn end_step(&mut self, parts: &[Particle<V>], dt: f64);
-    /// The end of each particle's own step of `dt[i]` (none where `dt[i]` is 0).
-    fn end_steps(&mut self, parts: &[Particle<V>], dt: &[f64]);
-    /// Brings the inactive particles' derived quantities up to their predicted state.
-    fn predict(&mut self, parts: &mut [Particle<V>], active: &[bool]);
+    /// The end of each particle's own step, in one sweep: `kick(i, particle i, clock i)` gives
+    /// its closing kick and returns the step's length dt (0 for a particle whose step goes
+    /// on); where dt > 0 the scheme's end of a step of dt follows, and the timestep its
+    /// criteria allow for the next goes to `crit[i]` (infinite where dt = 0).
+    fn close_steps(
+        &mut self,
+        parts: &mut [Particle<V>],
+        clocks: &mut [Clock<V>],
+        kick: &Kick<'_, V>,
+        c: &TimestepFactors,
+        crit: &mut [f64],
+    );
+    /// Drifts every particle (`drift(particle i, clock i)`) and brings the inactive ones'
+    /// derived quantities up to their predicted state, in one sweep.
+    fn drift_predict(&mut self, parts: &mut [Particle<V>], clocks: &[Clock<V>], active: &[bool], drift: &Drift<'_, V>);
     /// The timestep each active particle allows (infinite for the inactive), into `out`.
     fn timesteps(&self, parts: &[Particle<V>], active: &[bool], c: &TimestepFactors, out: &mut [f64]);
     /// The smallest timestep any particle allows, and that particle's index.
@@ -196,6 +207,11 @@ enum Partners {
 /// What the solver does with a particle's [`Exchange`] (its kicks, on its clock), returning the
 /// energy booked ([`Passes::exchange`]).
 pub(crate) type Apply<'a, V> = dyn Fn(usize, &mut Particle<V>, &mut Clock<V>, &Exchange<V>) -> f64 + Sync + 'a;
+/// A particle's closing kick in [`Passes::close_steps`]: (index, particle, clock) -> the step's
+/// length dt (time), 0 where its step goes on.
+pub(crate) type Kick<'a, V> = dyn Fn(usize, &mut Particle<V>, &mut Clock<V>) -> f64 + Sync + 'a;
+/// A particle's drift in [`Passes::drift_predict`].
+pub(crate) type Drift<'a, V> = dyn Fn(&mut Particle<V>, &Clock<V>) + Sync + 'a;
 
 /// Builds the [`Runner`] of whatever scheme it is handed, in `.0`, the domain.
 pub(crate) struct MakeRunner<V>(pub Domain<V>);
@@ -481,6 +497,16 @@ fn pairs_within<V: Point>(p: V, s2: f64, cpos: &[V], cs2: &[f64], hits: &mut Vec
     hits.truncate(kept);
 }
 
+/// What the passes read of every particle ([`Runner::prologue`]).
+struct Prologue<V> {
+    pos: Vec<V>,
+    mass: Vec<f64>,
+    /// SUPPORT h (length).
+    support: Vec<f64>,
+    /// The density pass's search radius (length).
+    reach: Vec<f64>,
+}
+
 /// Per-thread buffers of the loops.
 struct Buffers<V: Point> {
     scratch: Scratch,
@@ -514,13 +540,15 @@ impl<V: Point> Buffers<V> {
 
 impl<V: Point, S: Scheme<V>> Runner<V, S> {
     /// The density pass of the active particles: h (Newton–Raphson schemes) and the density
-    /// sums over the particles inside their support, then the scheme's hook. Returns the search
-    /// built on the current positions, for the force pass.
+    /// sums over the particles inside their support, then the scheme's hook. `now`: each
+    /// particle's support before the pass, `reach`: the radius it searches.
+    #[allow(clippy::too_many_arguments)]
     fn density_pass(
         &mut self,
         parts: &mut [Particle<V>],
         pos: &[V],
         mass: &[f64],
+        now: &[f64],
         reach: &[f64],
         work: &Work<'_>,
         search: &mut Search<V>,
@@ -528,10 +556,8 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
     ) {
         type K<V, S> = <S as Scheme<V>>::Kernel;
         let support = K::<V, S>::SUPPORT;
-        // the classes' largest supports before h changes, widened for the force pass
-        let now: Vec<f64> = parts.par_iter().map(|p| support * p.h).collect();
-        search.refresh_supports(&now);
-        drop(now);
+        // the classes' largest supports before h changes (`now`), widened for the force pass
+        search.refresh_supports(now);
         let shared = &mut self.shared;
         shared.smax = search.class_supports().iter().map(|s| s * SHARE_SLACK).collect();
         shared.lists.resize_with(work.groups.len(), Runs::default);
@@ -626,24 +652,39 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         }
     }
 
-    /// The radius each particle searches in the density pass (its support, with the margin of
-    /// the Newton–Raphson solve), after restarting any h the predictor drove non-positive.
-    fn reach(&self, parts: &mut [Particle<V>]) -> Vec<f64> {
+    /// What the passes read of every particle, in one sweep (each sweep of the particles was
+    /// ~1.3% of sedov-3d's time at 56^3 with individual steps, and this was four): its
+    /// position, mass, support SUPPORT h and the radius it searches in the density pass (its
+    /// support, with the margin of the Newton–Raphson solve), after restarting any h the
+    /// predictor drove non-positive.
+    fn prologue(&self, parts: &mut [Particle<V>]) -> Prologue<V> {
         let support = S::Kernel::SUPPORT;
         let smoothing = self.scheme.smoothing();
         let hfact = self.scheme.hfact();
-        if let Smoothing::NewtonRaphson { .. } = smoothing {
-            // The integrator's predictor h + dt dh/dt can go negative under strong compression:
-            // restart such a particle from the last density's hfact (m / rho)^(1/d) instead.
-            parts.par_iter_mut().for_each(|p| {
-                if !(p.h.is_finite() && p.h > 0.0) {
+        let newton = matches!(smoothing, Smoothing::NewtonRaphson { .. });
+        let margin = if newton { smoothing::MARGIN } else { 1.0 };
+        let n = parts.len();
+        let mut out =
+            Prologue { pos: vec![V::ZERO; n], mass: vec![0.0; n], support: vec![0.0; n], reach: vec![0.0; n] };
+        parts
+            .par_iter_mut()
+            .zip(out.pos.par_iter_mut())
+            .zip(out.mass.par_iter_mut())
+            .zip(out.support.par_iter_mut().zip(out.reach.par_iter_mut()))
+            .for_each(|(((p, x), m), (s, r))| {
+                // The integrator's predictor h + dt dh/dt can go negative under strong
+                // compression: restart such a particle from the last density's hfact (m /
+                // rho)^(1/d) instead.
+                if newton && !(p.h.is_finite() && p.h > 0.0) {
                     let guess = smoothing::target(hfact, p.mass, p.rho, V::DIM);
                     p.h = if guess.is_finite() && guess > 0.0 { guess } else { f64::MIN_POSITIVE.sqrt() };
                 }
+                *x = p.pos;
+                *m = p.mass;
+                *s = support * p.h;
+                *r = support * (margin * p.h);
             });
-        }
-        let margin = if let Smoothing::NewtonRaphson { .. } = smoothing { smoothing::MARGIN } else { 1.0 };
-        parts.par_iter().map(|p| support * (margin * p.h)).collect()
+        out
     }
 
     /// The neighbour index for a pass over `pos`: the kept one if `work` allows and it is still
@@ -686,9 +727,12 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let kept_pos = pos;
         let pos = &kept_pos[..];
         let scheme = &self.scheme;
-        let nbr: Vec<S::ForceNbr> =
-            parts.par_iter().zip(self.extra.par_iter()).map(|(p, x)| scheme.force_nbr(p, x)).collect();
-        let support: Vec<f64> = parts.par_iter().map(|p| K::<V, S>::SUPPORT * p.h).collect();
+        // the views and supports in one sweep of the particles
+        let (nbr, support): (Vec<S::ForceNbr>, Vec<f64>) = parts
+            .par_iter()
+            .zip(self.extra.par_iter())
+            .map(|(p, x)| (scheme.force_nbr(p, x), K::<V, S>::SUPPORT * p.h))
+            .unzip();
         search.refresh_supports(&support);
         // the density pass's candidates serve while every class's support is within what it
         // asked (the lists move out of `shared` at each force pass, so only a density pass's
@@ -914,9 +958,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         if let Domain::Periodic(b) = &self.domain {
             parts.par_iter_mut().for_each(|p| p.pos = b.wrap(p.pos));
         }
-        let reach = self.reach(parts);
-        let pos: Vec<V> = parts.par_iter().map(|p| p.pos).collect();
-        let mass: Vec<f64> = parts.par_iter().map(|p| p.mass).collect();
+        let Prologue { pos, mass, support, reach } = self.prologue(parts);
         let mut c = self.search(method, &pos, &reach, work);
         // the leaves merged around their active members (every particle under global
         // stepping); the first pass of individual stepping (all active) keeps the leaves, as
@@ -931,30 +973,49 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         }
         let pass = Work { groups: &groups, ..*work };
         let cut = Cut::of(&groups, &pass);
-        self.density_pass(parts, &pos, &mass, &reach, &pass, &mut c.search, &cut);
-        drop((reach, mass));
+        self.density_pass(parts, &pos, &mass, &support, &reach, &pass, &mut c.search, &cut);
+        drop((support, reach, mass));
         self.force_pass(parts, pos, &pass, &mut c.search, &cut);
         self.pass_groups = groups;
         // keep the index only where a later pass may use it
         self.cache = work.reuse_search.then_some(c);
     }
 
-    fn predict(&mut self, parts: &mut [Particle<V>], active: &[bool]) {
+    fn drift_predict(&mut self, parts: &mut [Particle<V>], clocks: &[Clock<V>], active: &[bool], drift: &Drift<'_, V>) {
         let scheme = &self.scheme;
-        parts.par_iter_mut().zip(self.extra.par_iter_mut()).zip(active.par_iter()).for_each(|((p, x), &a)| {
-            if !a {
-                scheme.predict(p, x);
-            }
-        });
+        parts.par_iter_mut().zip(self.extra.par_iter_mut()).zip(clocks.par_iter().zip(active.par_iter())).for_each(
+            |((p, x), (c, &a))| {
+                drift(p, c);
+                if !a {
+                    scheme.predict(p, x);
+                }
+            },
+        );
     }
 
-    fn end_steps(&mut self, parts: &[Particle<V>], dt: &[f64]) {
+    fn close_steps(
+        &mut self,
+        parts: &mut [Particle<V>],
+        clocks: &mut [Clock<V>],
+        kick: &Kick<'_, V>,
+        c: &TimestepFactors,
+        crit: &mut [f64],
+    ) {
         let scheme = &self.scheme;
-        parts.par_iter().zip(self.extra.par_iter_mut()).zip(dt.par_iter()).for_each(|((p, x), &dt)| {
-            if dt > 0.0 {
-                scheme.end_step(p, x, dt);
-            }
-        });
+        parts
+            .par_iter_mut()
+            .zip(self.extra.par_iter_mut())
+            .zip(clocks.par_iter_mut().zip(crit.par_iter_mut()))
+            .enumerate()
+            .for_each(|(i, ((p, x), (clock, o)))| {
+                let dt = kick(i, p, clock);
+                *o = if dt > 0.0 {
+                    scheme.end_step(p, x, dt);
+                    scheme.timestep(p, x, c)
+                } else {
+                    f64::INFINITY
+                };
+            });
     }
 
     fn timesteps(&self, parts: &[Particle<V>], active: &[bool], c: &TimestepFactors, out: &mut [f64]) {
