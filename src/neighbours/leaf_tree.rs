@@ -67,6 +67,11 @@ impl<V: Point> LeafTree<V> {
         tree
     }
 
+    /// The positions the tree was built on, by index.
+    pub fn positions(&self) -> &[V] {
+        &self.pos
+    }
+
     /// Appends the subtree of `range` and returns its node.
     fn node(&mut self, keys: &[u64], class_of: &[u8], range: Range<usize>, depth: u32) -> usize {
         let id = self.nodes.len();

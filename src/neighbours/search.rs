@@ -248,6 +248,15 @@ impl<V: Point> Search<V> {
         self
     }
 
+    /// The positions the index was built on, by particle index, where it keeps them so (the
+    /// tree does; the classes of the other methods keep theirs by class).
+    pub fn built_positions(&self) -> Option<&[V]> {
+        match &self.index {
+            Index::Tree(t) => Some(t.positions()),
+            Index::Classes(_) => None,
+        }
+    }
+
     /// Number of particles indexed.
     pub fn len(&self) -> usize {
         self.class_of.len()
