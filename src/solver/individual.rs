@@ -188,7 +188,7 @@ impl<V: Point> Simulation<V> {
         let energy = self.passes.has_energy();
         let next = self.clocks.par_iter().map(|c| c.end).min().unwrap_or(tl.end);
         // what the step reads of the clocks before it changes them, in one sweep (a clock is
-        // 200 B in 3D: each sweep of one field of them was ~1% of sedov-3d's time at 56^3):
+        // 200 B in 3D: perf put ~4% of sedov-3d's time at 56^3 in sweeps of single fields):
         // who is active, the bins, and the steps' starts (the pairs' last kicks)
         let mut active = vec![false; n];
         let mut bins = vec![0u8; n];

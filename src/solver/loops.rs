@@ -654,8 +654,8 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         }
     }
 
-    /// What the passes read of every particle, in one sweep (each sweep of the particles was
-    /// ~1.3% of sedov-3d's time at 56^3 with individual steps, and this was four): its
+    /// What the passes read of every particle, in one sweep (this was four; a sweep of the
+    /// particles is an estimated ~1.3% of sedov-3d's time at 56^3 with individual steps): its
     /// position, mass, support SUPPORT h and the radius it searches in the density pass (its
     /// support, with the margin of the Newton–Raphson solve), after restarting any h the
     /// predictor drove non-positive.
