@@ -772,8 +772,14 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     if !cut.mine(gi) {
                         return;
                     }
-                    slot.lens.clear();
-                    slot.idx.clear();
+                    if record {
+                        slot.lens.clear();
+                        slot.idx.clear();
+                    } else {
+                        // a busy pass records nothing: free what the last sparse pass grew
+                        // (~16 MB at 56^3), which would otherwise sit beside this pass's lists
+                        *slot = GroupPairs::default();
+                    }
                     let mut slot = record.then_some(slot);
                     let Some((center, half, s_max)) = sphere(domain, pos, g, |i| work.is_active(i), |i| support[i])
                     else {
