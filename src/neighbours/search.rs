@@ -23,6 +23,8 @@
 //! exact tests then use the minimum image. The drift bound is then a bound on the minimum-image
 //! distance moved, so a particle that wrapped across a face since the build is still found.
 
+use rayon::prelude::*;
+
 use super::leaf_tree::LeafTree;
 use super::{NeighbourMethod, Point};
 use crate::domain::Domain;
@@ -248,13 +250,33 @@ impl<V: Point> Search<V> {
         self
     }
 
-    /// The positions the index was built on, by particle index, where it keeps them so (the
-    /// tree does; the classes of the other methods keep theirs by class).
-    pub fn built_positions(&self) -> Option<&[V]> {
-        match &self.index {
-            Index::Tree(t) => Some(t.positions()),
-            Index::Classes(_) => None,
-        }
+    /// Sets the drift bound to how far any particle has moved since the build (length: the
+    /// largest distance between `pos`, every particle's current position by index, and its
+    /// build position; the minimum-image distance in a periodic box), and returns it. The tree
+    /// keeps its build positions by particle, the classes of the other methods by class: each
+    /// compares its own copy, so no index needs a second one.
+    pub fn update_drift(&mut self, pos: &[V]) -> f64 {
+        debug_assert_eq!(pos.len(), self.len(), "one position a particle indexed");
+        let domain = &self.domain;
+        let moved = |now: &V, then: &V| domain.delta(*now, *then).norm2();
+        // a maximum, the same whatever the order it is taken in
+        let d2 = match &self.index {
+            Index::Tree(tree) => {
+                pos.par_iter().zip(tree.positions().par_iter()).map(|(a, b)| moved(a, b)).reduce(|| 0.0, f64::max)
+            }
+            Index::Classes(classes) => classes
+                .iter()
+                .map(|c| {
+                    c.members
+                        .par_iter()
+                        .zip(c.pos.par_iter())
+                        .map(|(&j, b)| moved(&pos[j as usize], b))
+                        .reduce(|| 0.0, f64::max)
+                })
+                .fold(0.0, f64::max),
+        };
+        self.drift = d2.sqrt();
+        self.drift
     }
 
     /// Number of particles indexed.
@@ -272,10 +294,6 @@ impl<V: Point> Search<V> {
     /// The bound on how far any particle has moved since the build (length).
     pub fn drift(&self) -> f64 {
         self.drift
-    }
-    /// Sets the drift bound to `d` (length).
-    pub fn set_drift(&mut self, d: f64) {
-        self.drift = d;
     }
     /// Adds `d` (length) to the drift bound.
     pub fn add_drift(&mut self, d: f64) {
@@ -614,6 +632,33 @@ mod tests {
                     assert!(out.binary_search(&(j as u32)).is_ok(), "drifted pair ({i}, {j}) missed");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_drift_is_the_largest_move_since_the_build_for_every_method() {
+        use crate::domain::PeriodicBox;
+        let (pos, s) = set::<DVec3>(500, 7);
+        // the particle nearest the box's upper x face moves furthest, across it (in the box it
+        // wraps); the rest move at most 0.01
+        let far = (0..pos.len()).max_by(|&a, &b| pos[a].x.total_cmp(&pos[b].x)).expect("particles");
+        let step = |i: usize| if i == far { 1.0 - pos[far].x + 0.01 } else { 0.01 * (i % 3) as f64 / 2.0 };
+        let moved: Vec<DVec3> = pos.iter().enumerate().map(|(i, p)| *p + DVec3::new(step(i), 0.0, 0.0)).collect();
+        let free = moved.iter().zip(&pos).map(|(a, b)| (*a - *b).norm2()).fold(0.0, f64::max).sqrt();
+        assert!((free - step(far)).abs() < 1e-12, "{free}");
+        let domain = Domain::Periodic(PeriodicBox::new(DVec3::splat(-1.0), DVec3::splat(1.0)));
+        let wrapped: Vec<DVec3> = moved.iter().map(|p| domain.wrap(*p)).collect();
+        let across = moved.iter().zip(&wrapped).filter(|(a, b)| a != b).count();
+        assert!(across > 0, "some particle wrapped");
+        for method in [NeighbourMethod::Kdtree, NeighbourMethod::Cells, NeighbourMethod::Brute] {
+            let mut search = Search::build(method, &pos, &s);
+            assert_eq!(search.update_drift(&pos), 0.0, "{method:?}: nothing moved");
+            assert_eq!(search.update_drift(&moved), free, "{method:?}");
+            assert_eq!(search.drift(), free, "{method:?}: the bound is set");
+            // a wrap across a face is the minimum-image move, not the box's width
+            let mut boxed = Search::build(method, &pos, &s).with_domain(domain);
+            let d = boxed.update_drift(&wrapped);
+            assert!((d - free).abs() < 1e-12, "{method:?}: {d} in the box against {free}");
         }
     }
 }

@@ -406,10 +406,8 @@ fn share_limiter(l: &Limiter<'_>) {
 
 /// A neighbour index kept between passes, with the positions it was built on.
 struct Cached<V: Point> {
+    /// The index; it keeps its build positions for the drift check ([`Search::update_drift`]).
     search: Search<V>,
-    /// The positions at the build, where the index does not keep them by particle itself (the
-    /// tree does: a second copy was 4.2 MB of sedov-3d's peak heap at 56^3).
-    built: Option<Vec<V>>,
     /// The smallest support at the build (length): the index is rebuilt once the particles have
     /// drifted a fraction [`REBUILD_DRIFT`] of it.
     support_min: f64,
@@ -695,22 +693,13 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let n = pos.len();
         let active = work.active.map_or(n, |a| a.iter().filter(|&&x| x).count());
         let kept = self.cache.take().filter(|_| work.reuse_search).and_then(|mut c| {
-            let domain = &self.domain;
-            let built = c.search.built_positions().or(c.built.as_deref()).expect("the build's positions are kept");
-            let d2 = pos
-                .par_iter()
-                .zip(built.par_iter())
-                .map(|(a, b)| domain.delta(*a, *b).norm2())
-                .reduce(|| 0.0, f64::max);
-            let drift = d2.sqrt();
-            c.search.set_drift(drift);
+            let drift = c.search.update_drift(pos);
             (drift <= REBUILD_DRIFT * c.support_min && c.served + active <= REBUILD_SERVED * n).then_some(c)
         });
         let mut c = kept.unwrap_or_else(|| {
             let support_min = reach.iter().copied().fold(f64::INFINITY, f64::min);
             let search = Search::build(method, pos, reach).with_domain(self.domain);
-            let built = search.built_positions().is_none().then(|| pos.to_vec());
-            Cached { search, built, support_min, served: 0 }
+            Cached { search, support_min, served: 0 }
         });
         c.served += active;
         c
