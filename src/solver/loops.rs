@@ -765,8 +765,9 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         slot.lens.clear();
                         slot.idx.clear();
                     } else {
-                        // a busy pass records nothing: free what the last sparse pass grew
-                        // (~16 MB at 56^3), which would otherwise sit beside this pass's lists
+                        // a busy pass records nothing: free what the last sparse pass grew,
+                        // which sat beside this pass's lists (peak heap of sedov-3d at 56^3
+                        // 145.86 -> 134.74 MB, heaptrack)
                         *slot = GroupPairs::default();
                     }
                     let mut slot = record.then_some(slot);
