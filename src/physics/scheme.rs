@@ -112,6 +112,10 @@ pub trait Scheme<V: Vector>: Send + Sync + 'static {
     /// The acceleration and du/dt in the sums `s` (what the kicks integrate; zero du/dt without
     /// an energy equation): individual stepping reads the rates of single pairs from them.
     fn rates(&self, s: &Self::ForceSum) -> (V, f64);
+    /// The velocity a particle showed its neighbours in the force pass (length / time): what its
+    /// pair terms' du/dt were computed with. Individual stepping's kinetic-work booking reads it
+    /// from the pass's view instead of keeping a copy in every clock.
+    fn velocity(&self, n: &Self::ForceNbr) -> V;
 
     /// A particle between its own steps (individual stepping) whose density, h and internal
     /// energy the machinery has predicted: bring what derives from them (pressure, sound

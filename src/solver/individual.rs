@@ -81,7 +81,6 @@ impl<V: Point> Simulation<V> {
             let c = &mut self.clocks[i];
             c.open(&tl, 0, b, p.vel, p.acc, p.u, p.dudt);
             // t = 0 is every particle's first synchronisation
-            c.v_seen = p.vel;
             c.kinetic = 0.5 * p.vel.norm2();
         }
         // the first kicks of the pairs whose particles start in different bins
@@ -138,7 +137,7 @@ impl<V: Point> Simulation<V> {
                     // the step's kicks changed |v|^2/2 by what they did, not by the work
                     // v_seen . dv that the pair terms' du/dt paid for: the difference goes
                     // to u, so that kinetic plus internal energy is conserved pair by pair
-                    let seen = c.v_seen;
+                    let seen = e.seen;
                     let work = c.work + seen.dot(e.dv_close);
                     let kinetic = 0.5 * p.vel.norm2();
                     let fix = work - (kinetic - c.kinetic);
@@ -187,7 +186,7 @@ impl<V: Point> Simulation<V> {
         let n = self.particles.len();
         let energy = self.passes.has_energy();
         let next = self.clocks.par_iter().map(|c| c.end).min().unwrap_or(tl.end);
-        // what the step reads of the clocks before it changes them, in one sweep (a clock is
+        // what the step reads of the clocks before it changes them, in one sweep (a clock was
         // 200 B in 3D: perf put ~4% of sedov-3d's time at 56^3 in sweeps of single fields):
         // who is active, the bins, and the steps' starts (the pairs' last kicks)
         let mut active = vec![false; n];
@@ -221,7 +220,7 @@ impl<V: Point> Simulation<V> {
             let dt = tl.span(c.end - c.begin);
             let kick = p.acc * (0.5 * dt);
             if energy {
-                c.v_seen = p.vel;
+                // p.vel is still the predicted velocity the force pass saw (its v_seen)
                 c.work += p.vel.dot(kick);
             }
             p.vel = c.v_half + kick;

@@ -310,11 +310,22 @@ pub(crate) struct Exchange<V> {
     pub acc_fine: V,
     /// Their du/dt.
     pub dudt_fine: f64,
+    /// The particle's velocity as the force pass saw it (its predicted velocity; length /
+    /// time): what the kinetic-work booking weighs an active particle's kicks with.
+    pub seen: V,
 }
 
 impl<V: Point> Default for Exchange<V> {
     fn default() -> Self {
-        Exchange { dv_close: V::ZERO, dv_open: V::ZERO, du_close: 0.0, du_open: 0.0, acc_fine: V::ZERO, dudt_fine: 0.0 }
+        Exchange {
+            dv_close: V::ZERO,
+            dv_open: V::ZERO,
+            du_close: 0.0,
+            du_open: 0.0,
+            acc_fine: V::ZERO,
+            dudt_fine: 0.0,
+            seen: V::ZERO,
+        }
     }
 }
 
@@ -1139,6 +1150,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                             for &y in partners {
                                 kick(&mut e, x, y as usize);
                             }
+                            e.seen = scheme.velocity(&nbr[x]);
                             gb[k] = apply(x, &mut gp[k], &mut gc[k], &e);
                         }
                     },
@@ -1200,6 +1212,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                                     }
                                 }
                             }
+                            e.seen = scheme.velocity(&nbr[x]);
                             gb[k] = apply(x, &mut gp[k], &mut gc[k], &e);
                         }
                     },

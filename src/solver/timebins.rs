@@ -104,13 +104,11 @@ pub struct Clock<V> {
     pub fine_since: u64,
     /// The kinetic work per unit mass of its kicks since its last synchronisation: the sum over
     /// its velocity kicks dv of v_seen . dv, with v_seen the velocity of the evaluation that
-    /// gave the kick (what the pair terms' du/dt was computed with). See `Simulation::exchange`.
+    /// gave the kick (what the pair terms' du/dt was computed with; `Exchange::seen`, read
+    /// from the force pass's view, not kept here). See `Simulation::exchange`.
     pub work: f64,
     /// Its kinetic energy per unit mass, |v|^2 / 2, at its last synchronisation.
     pub kinetic: f64,
-    /// The velocity its last evaluation saw (held within one step only).
-    #[serde(skip)]
-    pub v_seen: V,
 }
 
 impl<V: Vector> Clock<V> {

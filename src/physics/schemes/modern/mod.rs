@@ -293,6 +293,11 @@ impl<V: Vector, K: Kernel, const VISC: bool, const ENERGY: bool, const COND: boo
     }
 
     #[inline]
+    fn velocity(&self, n: &ForceNbr<V>) -> V {
+        n.vel
+    }
+
+    #[inline]
     fn end_force(&self, p: &mut Particle<V>, x: &mut Extra, s: &ForceSum<V>) {
         p.acc = s.acc;
         if ENERGY {

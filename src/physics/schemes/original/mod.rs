@@ -252,6 +252,11 @@ impl<V: Vector, K: Kernel, const GRAD_H: bool, const VISC: bool, const ENERGY: b
     }
 
     #[inline]
+    fn velocity(&self, n: &ForceNbr<V>) -> V {
+        n.vel
+    }
+
+    #[inline]
     fn end_force(&self, p: &mut Particle<V>, _x: &mut Extra, s: &ForceSum<V>) {
         p.acc = s.acc;
         if ENERGY {

@@ -258,6 +258,11 @@ impl<V: Vector, K: Kernel, const VISC: bool, const COND: bool> Scheme<V> for Pre
     }
 
     #[inline]
+    fn velocity(&self, n: &ForceNbr<V>) -> V {
+        n.vel
+    }
+
+    #[inline]
     fn end_force(&self, p: &mut Particle<V>, x: &mut Extra, s: &ForceSum<V>) {
         p.acc = s.acc;
         p.dudt = s.dudt;
