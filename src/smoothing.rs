@@ -74,6 +74,13 @@ pub fn density_sum_in<V: Vector, K: Kernel>(
 /// side by side: the Newton–Raphson solve sums over them several times, and reading two
 /// contiguous arrays costs less than gathering positions by index each time (measured below in
 /// the loops' commit). The sums over it are the same bits as [`density_sum`] over `idx`.
+///
+/// It may also hold a core: the same entries cut to a smaller radius, in the same order
+/// ([`Near::keep_core`]). A sum over every entry inside a support that the core's radius covers
+/// is then taken over the core, with the same bits: the entries it drops are outside that
+/// support, which every sum skips. The Newton–Raphson solve searches MARGIN = 1.25 supports
+/// (about twice the volume of the support), and its h rarely leaves a few percent of where it
+/// starts: its sums read the core, with fewer entries and fewer mispredicted skips.
 #[derive(Clone, Debug, Default)]
 pub struct Near {
     /// Indices, ascending.
@@ -82,6 +89,24 @@ pub struct Near {
     pub r2: Vec<f64>,
     /// m_j (mass).
     pub m: Vec<f64>,
+    /// The core: the entries with r2 below `core_lim`, in order (empty with `core_lim` = -1).
+    core: Core,
+}
+
+/// See [`Near`].
+#[derive(Clone, Debug)]
+struct Core {
+    /// The squared radius of the core (length^2); -1 without one.
+    lim: f64,
+    idx: Vec<u32>,
+    r2: Vec<f64>,
+    m: Vec<f64>,
+}
+
+impl Default for Core {
+    fn default() -> Self {
+        Core { lim: -1.0, idx: Vec::new(), r2: Vec::new(), m: Vec::new() }
+    }
 }
 
 impl Near {
@@ -100,6 +125,7 @@ impl Near {
     ) {
         let p = pos[i];
         let lim = radius * radius;
+        self.core.lim = -1.0;
         self.idx.clear();
         self.r2.clear();
         self.m.clear();
@@ -121,6 +147,7 @@ impl Near {
         // Branch-free: each candidate is written to the next free slot, which advances only if
         // it is kept; which are kept follows no pattern a branch predictor learns (the share
         // was not counted).
+        self.core.lim = -1.0;
         let n = candidates.len();
         self.idx.resize(n, 0);
         self.r2.resize(n, 0.0);
@@ -136,6 +163,41 @@ impl Near {
         self.idx.truncate(kept);
         self.r2.truncate(kept);
         self.m.truncate(kept);
+    }
+
+    /// Keeps the entries within `radius` (|r_i - r_j|^2 < radius^2) as the core too (see
+    /// [`Near`]).
+    pub fn keep_core(&mut self, radius: f64) {
+        let lim = radius * radius;
+        let Core { lim: core_lim, idx, r2, m } = &mut self.core;
+        *core_lim = lim;
+        let n = self.idx.len();
+        idx.resize(n, 0);
+        r2.resize(n, 0.0);
+        m.resize(n, 0.0);
+        // branch-free, as fill_from
+        let mut kept = 0usize;
+        for ((&j, &q), &mj) in self.idx.iter().zip(&self.r2).zip(&self.m) {
+            idx[kept] = j;
+            r2[kept] = q;
+            m[kept] = mj;
+            kept += usize::from(q < lim);
+        }
+        idx.truncate(kept);
+        r2.truncate(kept);
+        m.truncate(kept);
+    }
+
+    /// The entries a sum over the support of squared radius `support2` needs, as (indices,
+    /// squared distances, masses): the core if its radius covers that support, else all. Each
+    /// holds, in order, every entry of the whole list with r2 < `support2`.
+    #[inline]
+    pub fn for_support(&self, support2: f64) -> (&[u32], &[f64], &[f64]) {
+        if support2 <= self.core.lim {
+            (&self.core.idx, &self.core.r2, &self.core.m)
+        } else {
+            (&self.idx, &self.r2, &self.m)
+        }
     }
 
     /// Number of candidates kept.
@@ -154,7 +216,8 @@ impl Near {
         let support2 = (K::SUPPORT * h) * (K::SUPPORT * h);
         let scale = Scale::new::<K>(h, d);
         let mut s = DensitySum::default();
-        for (&r2, &m) in self.r2.iter().zip(&self.m) {
+        let (_, r2s, ms) = self.for_support(support2);
+        for (&r2, &m) in r2s.iter().zip(ms) {
             if r2 >= support2 {
                 continue;
             }
@@ -548,5 +611,38 @@ mod tests {
     #[test]
     fn newton_raphson_h_satisfies_its_constraint_3d() {
         check::<DVec3, CubicSpline>(1.2);
+    }
+
+    /// The core of a candidate list changes no sum and no solve, bit for bit: the density at
+    /// h inside and beyond the core's radius, and the Newton-Raphson h from starts near and
+    /// far from the root.
+    #[test]
+    fn the_core_of_a_list_changes_no_bit() {
+        let (pos, mass) = multiscale::<DVec3>(1200, 5);
+        let all: Vec<u32> = (0..pos.len() as u32).collect();
+        let mut used_core = 0;
+        for i in (0..pos.len()).step_by(37) {
+            for h0 in [0.02, 0.05, 0.1, 0.2] {
+                let reach = CubicSpline::SUPPORT * MARGIN * h0;
+                let mut full = Near::default();
+                full.fill(&Domain::Free, i, reach, &pos, &mass, &all);
+                let mut fast = full.clone();
+                fast.keep_core(1.05 * CubicSpline::SUPPORT * h0);
+                for f in [0.5, 0.9, 1.0, 1.04, 1.05, 1.06, 1.2] {
+                    let h = f * h0;
+                    let (a, b) = (full.density::<CubicSpline>(h, 3), fast.density::<CubicSpline>(h, 3));
+                    assert_eq!(
+                        (a.rho.to_bits(), a.drho_dh.to_bits(), a.count),
+                        (b.rho.to_bits(), b.drho_dh.to_bits(), b.count)
+                    );
+                    let s2 = (CubicSpline::SUPPORT * h) * (CubicSpline::SUPPORT * h);
+                    used_core += usize::from(fast.for_support(s2).0.len() < full.len());
+                }
+                let a = solve_near::<CubicSpline>(h0, MARGIN * h0, 1.2, 1e-6, mass[i], 3, &full);
+                let b = solve_near::<CubicSpline>(h0, MARGIN * h0, 1.2, 1e-6, mass[i], 3, &fast);
+                assert_eq!((a.0.to_bits(), a.1), (b.0.to_bits(), b.1), "particle {i}, h0 {h0}");
+            }
+        }
+        assert!(used_core > 100, "the core should serve ({used_core})");
     }
 }

@@ -162,6 +162,10 @@ struct SharedCandidates {
     smax: Vec<f64>,
 }
 
+/// The radius of a density pass's core list (see [`smoothing::Near`]), in supports at the h a
+/// particle starts from: its Newton–Raphson sums read the core while h stays within it.
+const CORE: f64 = 1.05;
+
 /// The density pass asks each class's largest support times this, so that the force pass after
 /// it can use its candidates though the active particles' h have changed (it searches again
 /// where one has grown more).
@@ -577,6 +581,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let class_smax = &shared.smax[..];
         let search = &*search;
         let smoothing = self.scheme.smoothing();
+        let newton = matches!(smoothing, Smoothing::NewtonRaphson { .. });
         let hfact = self.scheme.hfact();
         let scheme = &self.scheme;
         let nbr: Vec<S::DensityNbr> =
@@ -612,6 +617,9 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         }
                         let p = &mut gp[k];
                         b.near.fill_from(domain.near(pos[i], center), reach[i], &b.candidates, &b.cpos, &b.cval);
+                        if newton {
+                            b.near.keep_core(CORE * support * p.h);
+                        }
                         let mut in_spare = false;
                         if let Smoothing::NewtonRaphson { tolerance } = smoothing {
                             let Buffers { scratch, wide, near, spare, .. } = b;
@@ -638,7 +646,8 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         let scale = Scale::new::<K<V, S>>(h, d);
                         let mut base = DensitySum::default();
                         let mut own = S::DensitySum::default();
-                        for ((&j, &r2), &m) in list.idx.iter().zip(&list.r2).zip(&list.m) {
+                        let (idx, r2s, ms) = list.for_support(support2);
+                        for ((&j, &r2), &m) in idx.iter().zip(r2s).zip(ms) {
                             if r2 >= support2 {
                                 continue;
                             }
