@@ -365,7 +365,9 @@ mod tests {
     /// The pair exchange walks the pairs a sparse force pass recorded, and tests a busy pass's
     /// candidate lists again (the inactive partners through the groups whose lists hold them):
     /// the two must kick the same pairs in the same order, so a run recording at every activity
-    /// and one never recording are bitwise the same.
+    /// and one never recording are bitwise the same. A recording pass also builds the views of
+    /// only the particles in its groups' candidate lists (an unread view is NaN): a view that
+    /// one of its pairs read and it did not build would show here.
     #[test]
     fn recorded_pairs_and_candidate_lists_kick_the_same_pairs() {
         for periodic in [false, true] {

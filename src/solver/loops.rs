@@ -740,12 +740,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let kept_pos = pos;
         let pos = &kept_pos[..];
         let scheme = &self.scheme;
-        // the views and supports in one sweep of the particles
-        let (nbr, support): (Vec<S::ForceNbr>, Vec<f64>) = parts
-            .par_iter()
-            .zip(self.extra.par_iter())
-            .map(|(p, x)| (scheme.force_nbr(p, x), K::<V, S>::SUPPORT * p.h))
-            .unzip();
+        let support: Vec<f64> = parts.par_iter().map(|p| K::<V, S>::SUPPORT * p.h).collect();
         search.refresh_supports(&support);
         // the density pass's candidates serve while every class's support is within what it
         // asked (the lists move out of `shared` at each force pass, so only a density pass's
@@ -767,6 +762,44 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let record = limiter.is_some() && active as f64 <= self.record_fraction * n as f64;
         // a busy pass of individual stepping keeps every group's candidates for its exchange
         let keep = work.reuse_search && !record;
+        // a sparse pass (one process) finds every group's candidates first and builds the views
+        // of those particles only: the pass and its exchange read no other
+        let lazy = record && cut.alone();
+        if lazy {
+            lists.par_iter_mut().zip(work.groups.par_iter()).enumerate().for_each_init(
+                || (search.scratch(), Vec::new()),
+                |(scratch, candidates), (gi, (list, g))| {
+                    let Some((center, half, s_max)) = sphere(domain, pos, g, |i| work.is_active(i), |i| support[i])
+                    else {
+                        *list = Runs::default();
+                        return;
+                    };
+                    if !(share && s_max <= shared.reach[gi]) {
+                        search.pairs(scratch, &center, half, s_max, candidates);
+                        *list = Runs::encode(candidates);
+                    }
+                },
+            );
+        }
+        let nbr: Vec<S::ForceNbr> = if lazy {
+            let seen: Vec<AtomicBool> = (0..n).into_par_iter().map(|i| AtomicBool::new(work.is_active(i))).collect();
+            lists.par_iter().for_each(|l| {
+                for j in l.iter() {
+                    seen[j as usize].store(true, Ordering::Relaxed);
+                }
+            });
+            // what an unread view holds: the view of a particle with h = 0 (NaN terms), so that
+            // a read of one would stop the run at the check after the step, not pass unseen
+            let unread = scheme.force_nbr(&Particle::default(), &S::Extra::default());
+            parts
+                .par_iter()
+                .zip(self.extra.par_iter())
+                .zip(seen.par_iter())
+                .map(|((p, x), k)| if k.load(Ordering::Relaxed) { scheme.force_nbr(p, x) } else { unread })
+                .collect()
+        } else {
+            parts.par_iter().zip(self.extra.par_iter()).map(|(p, x)| scheme.force_nbr(p, x)).collect()
+        };
         self.pairs.resize_with(work.groups.len(), GroupPairs::default);
         let started = Instant::now();
         split_groups(parts, work.groups)
@@ -796,7 +829,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         return;
                     };
                     note_reach(domain, widest, half + s_max.max(class_smax));
-                    if share && s_max <= shared.reach[gi] {
+                    if lazy || (share && s_max <= shared.reach[gi]) {
                         list.decode_into(&mut b.candidates);
                     } else {
                         search.pairs(&mut b.scratch, &center, half, s_max, &mut b.candidates);
