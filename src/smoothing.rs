@@ -89,7 +89,7 @@ pub struct Near {
     pub r2: Vec<f64>,
     /// m_j (mass).
     pub m: Vec<f64>,
-    /// The core: the entries with r2 below `core_lim`, in order (empty with `core_lim` = -1).
+    /// The core: the entries with r2 below `core.lim`, in order (none with `core.lim` = -1).
     core: Core,
 }
 

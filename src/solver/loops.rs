@@ -581,7 +581,6 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
         let class_smax = &shared.smax[..];
         let search = &*search;
         let smoothing = self.scheme.smoothing();
-        let newton = matches!(smoothing, Smoothing::NewtonRaphson { .. });
         let hfact = self.scheme.hfact();
         let scheme = &self.scheme;
         let nbr: Vec<S::DensityNbr> =
@@ -617,11 +616,9 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         }
                         let p = &mut gp[k];
                         b.near.fill_from(domain.near(pos[i], center), reach[i], &b.candidates, &b.cpos, &b.cval);
-                        if newton {
-                            b.near.keep_core(CORE * support * p.h);
-                        }
                         let mut in_spare = false;
                         if let Smoothing::NewtonRaphson { tolerance } = smoothing {
+                            b.near.keep_core(CORE * support * p.h);
                             let Buffers { scratch, wide, near, spare, .. } = b;
                             let (h, wider) = smoothing::solve_one::<K<V, S>>(
                                 p.h,
