@@ -27,7 +27,12 @@ impl Runs {
     /// The indices, ascending, into `out` (replacing what it held).
     pub fn decode_into(&self, out: &mut Vec<u32>) {
         out.clear();
-        out.extend(self.iter());
+        out.reserve(self.0.chunks_exact(2).map(|r| r[1] as usize).sum());
+        // a run at a time: a range's length is known, so it is written without a capacity
+        // check an index (the flattened iterator's was 3.3% of a cloud-3d run, perf)
+        for r in self.0.chunks_exact(2) {
+            out.extend(r[0]..r[0] + r[1]);
+        }
     }
 
     /// The indices, ascending.
