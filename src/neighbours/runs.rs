@@ -29,7 +29,7 @@ impl Runs {
         out.clear();
         out.reserve(self.0.chunks_exact(2).map(|r| r[1] as usize).sum());
         // a run at a time: a range's length is known, so it is written without a capacity
-        // check an index (the flattened iterator's was 3.3% of a cloud-3d run, perf)
+        // check an index, as the flattened iterator of `iter` would need
         for r in self.0.chunks_exact(2) {
             out.extend(r[0]..r[0] + r[1]);
         }
