@@ -16,8 +16,9 @@
 //! The machinery (src/solver/) owns the parallel loops over neighbour lists, the neighbour
 //! search, the time integration and the observers, and never names a physical term. Every method
 //! here is called from inside those loops and is meant to inline: a scheme is a concrete type
-//! (its optional terms chosen by const generics), monomorphised once per scene by
-//! [`super::schemes::visit`].
+//! per kernel, monomorphised once per scene by [`super::schemes::visit`]; its optional terms are
+//! flags of its constants, tested in the pair function (loop-invariant branches: as type
+//! parameters they made 162 solver types, a 33 MB text of which a run mapped 11 MB).
 
 use crate::frame::FieldDef;
 use crate::kernel::Kernel;

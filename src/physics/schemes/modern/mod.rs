@@ -7,8 +7,10 @@
 //!   du_i/dt = P_i/(Omega_i rho_i^2) sum_j m_j v_ij . grad W(h_i) + 1/2 sum_j m_j Pi_ij v_ij . grad Wbar_ij
 //!             + sum_j m_j alpha_u v_sig^u (u_i - u_j) Fbar_ij / rho_ij,   v_sig^u = sqrt(|P_i - P_j| / rho_ij).
 //!
-//! The viscosity (`VISC`), the energy equation (`ENERGY`) and the conductivity (`COND`, only with
-//! the energy equation) are const generics.
+//! The viscosity, the energy equation and the conductivity (only with the energy equation) are
+//! switched by flags of the scheme's constants, not by type parameters: one type per kernel and
+//! dimension instead of six (the branches are loop-invariant and predicted; measured in the
+//! commit that made them flags).
 
 use std::marker::PhantomData;
 
@@ -83,7 +85,11 @@ pub fn visit<V: Vector, K: Kernel, F: SchemeVisitor<V>>(p: &Params, eos: Eos, hf
         Viscosity::SignalVelocity { alpha, beta, switch, balsara } => (true, alpha, beta, switch, balsara),
         _ => (false, 0.0, 0.0, Switch::None, false),
     };
+    let energy = eos.has_energy();
     let c = Coefficients {
+        visc,
+        energy,
+        cond: energy && p.conductivity > 0.0,
         eos,
         hfact,
         tolerance: p.tolerance,
@@ -95,24 +101,18 @@ pub fn visit<V: Vector, K: Kernel, F: SchemeVisitor<V>>(p: &Params, eos: Eos, hf
         per_particle_alpha: switch != Switch::None,
     };
     let _ = alpha;
-    macro_rules! go {
-        ($v:literal, $e:literal, $c:literal) => {
-            f.visit(Modern::<K, $v, $e, $c> { c, _kernel: PhantomData })
-        };
-    }
-    match (visc, eos.has_energy(), eos.has_energy() && p.conductivity > 0.0) {
-        (false, false, _) => go!(false, false, false),
-        (true, false, _) => go!(true, false, false),
-        (false, true, false) => go!(false, true, false),
-        (false, true, true) => go!(false, true, true),
-        (true, true, false) => go!(true, true, false),
-        (true, true, true) => go!(true, true, true),
-    }
+    f.visit(Modern::<K> { c, _kernel: PhantomData })
 }
 
 /// The scheme's constants.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Coefficients {
+    /// The signal-velocity viscosity.
+    pub(crate) visc: bool,
+    /// The energy equation (the EOS has an internal energy).
+    pub(crate) energy: bool,
+    /// The conductivity (with the energy equation and a positive coefficient only).
+    pub(crate) cond: bool,
     pub(crate) eos: Eos,
     pub(crate) hfact: f64,
     pub(crate) tolerance: f64,
@@ -127,7 +127,7 @@ pub(crate) struct Coefficients {
 
 /// The modern scheme with kernel `K`.
 #[derive(Clone, Copy, Debug)]
-pub struct Modern<K, const VISC: bool, const ENERGY: bool, const COND: bool> {
+pub struct Modern<K> {
     c: Coefficients,
     _kernel: PhantomData<K>,
 }
@@ -176,7 +176,7 @@ pub struct ForceSum<V> {
     vsig: f64,
 }
 
-impl<K, const VISC: bool, const ENERGY: bool, const COND: bool> Modern<K, VISC, ENERGY, COND> {
+impl<K> Modern<K> {
     /// The Balsara factor of a particle from its last div v and curl v (1 until they exist).
     #[inline]
     fn limiter<V: Vector>(&self, p: &Particle<V>, x: &Extra) -> f64 {
@@ -184,9 +184,7 @@ impl<K, const VISC: bool, const ENERGY: bool, const COND: bool> Modern<K, VISC, 
     }
 }
 
-impl<V: Vector, K: Kernel, const VISC: bool, const ENERGY: bool, const COND: bool> Scheme<V>
-    for Modern<K, VISC, ENERGY, COND>
-{
+impl<V: Vector, K: Kernel> Scheme<V> for Modern<K> {
     type Kernel = K;
     type Extra = Extra;
     type DensityNbr = ();
@@ -204,7 +202,7 @@ impl<V: Vector, K: Kernel, const VISC: bool, const ENERGY: bool, const COND: boo
         self.c.hfact
     }
     fn has_energy(&self) -> bool {
-        ENERGY
+        self.c.energy
     }
     fn init_extra(&self, _p: &Particle<V>) -> Extra {
         Extra { omega: 1.0, alpha: self.c.alpha0, div_v: 0.0, div_v_prev: 0.0, curl_v: f64::NAN }
@@ -219,7 +217,7 @@ impl<V: Vector, K: Kernel, const VISC: bool, const ENERGY: bool, const COND: boo
         p.rho = base.rho;
         p.neighbours = base.count;
         x.omega = omega(p.h, V::DIM, base);
-        let (pressure, sound) = self.c.eos.pressure_sound(p.rho, if ENERGY { p.u } else { 0.0 });
+        let (pressure, sound) = self.c.eos.pressure_sound(p.rho, if self.c.energy { p.u } else { 0.0 });
         p.pressure = pressure;
         p.sound = sound;
     }
@@ -257,18 +255,18 @@ impl<V: Vector, K: Kernel, const VISC: bool, const ENERGY: bool, const COND: boo
         let vdotr = dv.dot(dx);
         let w = vdotr * inv_r;
         let mut f = i.p_term * dwi + j.p_term * dwj;
-        if VISC && vdotr < 0.0 {
+        if self.c.visc && vdotr < 0.0 {
             let rho_ij = 0.5 * (i.rho + j.rho);
             let lim = if self.c.balsara { 0.5 * (i.limiter + j.limiter) } else { 1.0 };
             let visc = lim * signal_velocity(0.5 * (i.alpha + j.alpha), self.c.beta, w, i.sound, j.sound, rho_ij);
             f += visc * dw_bar;
-            if ENERGY {
+            if self.c.energy {
                 s.dudt += 0.5 * j.mass * visc * dw_bar * w;
             }
         }
-        if ENERGY {
+        if self.c.energy {
             s.dudt += j.mass * i.p_term * dwi * w;
-            if COND {
+            if self.c.cond {
                 let rho_ij = 0.5 * (i.rho + j.rho);
                 let vsig_u = ((i.pressure - j.pressure).abs() / rho_ij).sqrt();
                 s.dudt += j.mass * self.c.alpha_u * vsig_u * (i.u - j.u) * dw_bar / rho_ij;
@@ -289,7 +287,7 @@ impl<V: Vector, K: Kernel, const VISC: bool, const ENERGY: bool, const COND: boo
 
     #[inline]
     fn rates(&self, s: &ForceSum<V>) -> (V, f64) {
-        (s.acc, if ENERGY { s.dudt } else { 0.0 })
+        (s.acc, if self.c.energy { s.dudt } else { 0.0 })
     }
 
     #[inline]
@@ -300,7 +298,7 @@ impl<V: Vector, K: Kernel, const VISC: bool, const ENERGY: bool, const COND: boo
     #[inline]
     fn end_force(&self, p: &mut Particle<V>, x: &mut Extra, s: &ForceSum<V>) {
         p.acc = s.acc;
-        if ENERGY {
+        if self.c.energy {
             p.dudt = s.dudt;
         }
         p.vsig = s.vsig;
@@ -315,7 +313,7 @@ impl<V: Vector, K: Kernel, const VISC: bool, const ENERGY: bool, const COND: boo
 
     #[inline]
     fn predict(&self, p: &mut Particle<V>, _x: &mut Extra) {
-        let (pressure, sound) = self.c.eos.pressure_sound(p.rho, if ENERGY { p.u } else { 0.0 });
+        let (pressure, sound) = self.c.eos.pressure_sound(p.rho, if self.c.energy { p.u } else { 0.0 });
         p.pressure = pressure;
         p.sound = sound;
     }

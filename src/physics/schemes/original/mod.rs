@@ -14,8 +14,9 @@
 //! Energy, where the EOS has it (Price 2012, eq. 122 and 39):
 //!   du_i/dt = P_i/(Omega_i rho_i^2) sum_j m_j v_ij . grad W(h_i) + 1/2 sum_j m_j Pi_ij v_ij . grad Wbar_ij
 //! (grad Wbar_ij in the first sum for the symmetric form). Every pair term is antisymmetric, so
-//! momentum is conserved to round-off. The force form (`GRAD_H`), the viscosity (`VISC`) and the
-//! energy equation (`ENERGY`) are const generics: a scene never pays for a term it does not use.
+//! momentum is conserved to round-off. The force form, the viscosity and the energy equation are
+//! flags of the scheme's constants, not type parameters (one type per kernel and dimension
+//! instead of eight; the branches are loop-invariant and predicted).
 
 use std::marker::PhantomData;
 
@@ -88,27 +89,29 @@ pub fn visit<V: Vector, K: Kernel, F: SchemeVisitor<V>>(
         Viscosity::MonaghanGingold { alpha, beta } => (true, alpha, beta),
         _ => (false, 0.0, 0.0),
     };
-    let c = Coefficients { eos, hfact, alpha, beta, relaxation: p.relaxation, reset_every: p.reset_every };
-    macro_rules! go {
-        ($g:literal, $v:literal, $e:literal) => {
-            f.visit(Original::<K, $g, $v, $e> { c, _kernel: PhantomData })
-        };
-    }
-    match (grad_h, visc, eos.has_energy()) {
-        (false, false, false) => go!(false, false, false),
-        (false, false, true) => go!(false, false, true),
-        (false, true, false) => go!(false, true, false),
-        (false, true, true) => go!(false, true, true),
-        (true, false, false) => go!(true, false, false),
-        (true, false, true) => go!(true, false, true),
-        (true, true, false) => go!(true, true, false),
-        (true, true, true) => go!(true, true, true),
-    }
+    let c = Coefficients {
+        grad_h,
+        visc,
+        energy: eos.has_energy(),
+        eos,
+        hfact,
+        alpha,
+        beta,
+        relaxation: p.relaxation,
+        reset_every: p.reset_every,
+    };
+    f.visit(Original::<K> { c, _kernel: PhantomData })
 }
 
 /// The scheme's constants.
 #[derive(Clone, Copy, Debug)]
 struct Coefficients {
+    /// The grad-h force form (else the symmetric kernel's).
+    grad_h: bool,
+    /// The Monaghan–Gingold viscosity.
+    visc: bool,
+    /// The energy equation (the EOS has an internal energy).
+    energy: bool,
     eos: Eos,
     hfact: f64,
     alpha: f64,
@@ -117,10 +120,10 @@ struct Coefficients {
     reset_every: u64,
 }
 
-/// The original method with kernel `K`; `GRAD_H` picks the force form, `VISC` the
-/// Monaghan–Gingold viscosity, `ENERGY` the energy equation.
+/// The original method with kernel `K`; its constants' flags pick the force form, the
+/// Monaghan–Gingold viscosity and the energy equation.
 #[derive(Clone, Copy, Debug)]
-pub struct Original<K, const GRAD_H: bool, const VISC: bool, const ENERGY: bool> {
+pub struct Original<K> {
     c: Coefficients,
     _kernel: PhantomData<K>,
 }
@@ -156,9 +159,7 @@ pub struct ForceSum<V> {
     vsig: f64,
 }
 
-impl<V: Vector, K: Kernel, const GRAD_H: bool, const VISC: bool, const ENERGY: bool> Scheme<V>
-    for Original<K, GRAD_H, VISC, ENERGY>
-{
+impl<V: Vector, K: Kernel> Scheme<V> for Original<K> {
     type Kernel = K;
     type Extra = Extra;
     type DensityNbr = ();
@@ -167,7 +168,7 @@ impl<V: Vector, K: Kernel, const GRAD_H: bool, const VISC: bool, const ENERGY: b
     type ForceSum = ForceSum<V>;
 
     fn name(&self) -> &'static str {
-        if GRAD_H { "original-grad-h" } else { "original" }
+        if self.c.grad_h { "original-grad-h" } else { "original" }
     }
     fn smoothing(&self) -> Smoothing {
         Smoothing::Evolve { relaxation: self.c.relaxation, reset_every: self.c.reset_every }
@@ -176,7 +177,7 @@ impl<V: Vector, K: Kernel, const GRAD_H: bool, const VISC: bool, const ENERGY: b
         self.c.hfact
     }
     fn has_energy(&self) -> bool {
-        ENERGY
+        self.c.energy
     }
     fn init_extra(&self, _p: &Particle<V>) -> Extra {
         Extra { omega: 1.0 }
@@ -190,8 +191,8 @@ impl<V: Vector, K: Kernel, const GRAD_H: bool, const VISC: bool, const ENERGY: b
     fn end_density(&self, p: &mut Particle<V>, x: &mut Extra, base: &DensitySum, _s: &()) {
         p.rho = base.rho;
         p.neighbours = base.count;
-        x.omega = if GRAD_H { omega(p.h, V::DIM, base) } else { 1.0 };
-        let (pressure, sound) = self.c.eos.pressure_sound(p.rho, if ENERGY { p.u } else { 0.0 });
+        x.omega = if self.c.grad_h { omega(p.h, V::DIM, base) } else { 1.0 };
+        let (pressure, sound) = self.c.eos.pressure_sound(p.rho, if self.c.energy { p.u } else { 0.0 });
         p.pressure = pressure;
         p.sound = sound;
     }
@@ -225,19 +226,19 @@ impl<V: Vector, K: Kernel, const GRAD_H: bool, const VISC: bool, const ENERGY: b
         let vdotr = dv.dot(dx);
         let w = vdotr * inv_r;
         // scalar f such that the pair acceleration is -m_j f r_ij / r
-        let mut f = if GRAD_H { i.p_term * dwi + j.p_term * dwj } else { (i.p_term + j.p_term) * dw_bar };
-        if VISC && vdotr < 0.0 {
+        let mut f = if self.c.grad_h { i.p_term * dwi + j.p_term * dwj } else { (i.p_term + j.p_term) * dw_bar };
+        if self.c.visc && vdotr < 0.0 {
             let rho_ij = 0.5 * (i.rho + j.rho);
             let c = &self.c;
             let visc =
                 monaghan_gingold(c.alpha, c.beta, vdotr, r2, 0.5 * (i.h + j.h), 0.5 * (i.sound + j.sound), rho_ij);
             f += visc * dw_bar;
-            if ENERGY {
+            if self.c.energy {
                 s.dudt += 0.5 * j.mass * visc * dw_bar * w;
             }
         }
-        if ENERGY {
-            let dw_self = if GRAD_H { dwi } else { dw_bar };
+        if self.c.energy {
+            let dw_self = if self.c.grad_h { dwi } else { dw_bar };
             s.dudt += j.mass * i.p_term * dw_self * w;
         }
         s.acc -= dx * (j.mass * f * inv_r);
@@ -248,7 +249,7 @@ impl<V: Vector, K: Kernel, const GRAD_H: bool, const VISC: bool, const ENERGY: b
 
     #[inline]
     fn rates(&self, s: &ForceSum<V>) -> (V, f64) {
-        (s.acc, if ENERGY { s.dudt } else { 0.0 })
+        (s.acc, if self.c.energy { s.dudt } else { 0.0 })
     }
 
     #[inline]
@@ -259,7 +260,7 @@ impl<V: Vector, K: Kernel, const GRAD_H: bool, const VISC: bool, const ENERGY: b
     #[inline]
     fn end_force(&self, p: &mut Particle<V>, _x: &mut Extra, s: &ForceSum<V>) {
         p.acc = s.acc;
-        if ENERGY {
+        if self.c.energy {
             p.dudt = s.dudt;
         }
         p.vsig = s.vsig;

@@ -35,6 +35,8 @@ pub fn visit<V: Vector, K: Kernel, F: SchemeVisitor<V>>(p: &Params, eos: Eos, hf
         _ => (false, 0.0, Switch::None, false),
     };
     let c = Coefficients {
+        visc,
+        cond: p.conductivity > 0.0,
         gamma,
         hfact,
         tolerance: p.tolerance,
@@ -45,22 +47,16 @@ pub fn visit<V: Vector, K: Kernel, F: SchemeVisitor<V>>(p: &Params, eos: Eos, hf
         alpha_u: p.conductivity,
         per_particle_alpha: switch != Switch::None,
     };
-    macro_rules! go {
-        ($v:literal, $c:literal) => {
-            f.visit(PressureEnergy::<K, $v, $c> { c, _kernel: PhantomData })
-        };
-    }
-    match (visc, p.conductivity > 0.0) {
-        (false, false) => go!(false, false),
-        (false, true) => go!(false, true),
-        (true, false) => go!(true, false),
-        (true, true) => go!(true, true),
-    }
+    f.visit(PressureEnergy::<K> { c, _kernel: PhantomData })
 }
 
 /// The scheme's constants.
 #[derive(Clone, Copy, Debug)]
 struct Coefficients {
+    /// The signal-velocity viscosity.
+    visc: bool,
+    /// The conductivity (a positive coefficient).
+    cond: bool,
     gamma: f64,
     hfact: f64,
     tolerance: f64,
@@ -72,10 +68,10 @@ struct Coefficients {
     per_particle_alpha: bool,
 }
 
-/// Pressure–energy SPH with kernel `K`; `VISC` and `COND` choose the viscosity and the
+/// Pressure–energy SPH with kernel `K`; the constants' flags choose the viscosity and the
 /// conductivity.
 #[derive(Clone, Copy, Debug)]
-pub struct PressureEnergy<K, const VISC: bool, const COND: bool> {
+pub struct PressureEnergy<K> {
     c: Coefficients,
     _kernel: PhantomData<K>,
 }
@@ -132,7 +128,7 @@ pub struct ForceSum<V> {
     vsig: f64,
 }
 
-impl<K, const VISC: bool, const COND: bool> PressureEnergy<K, VISC, COND> {
+impl<K> PressureEnergy<K> {
     #[inline]
     fn limiter<V: Vector>(&self, p: &Particle<V>, x: &Extra) -> f64 {
         if self.c.balsara && x.curl_v.is_finite() { balsara(x.div_v, x.curl_v, p.sound, p.h) } else { 1.0 }
@@ -144,7 +140,7 @@ impl<K, const VISC: bool, const COND: bool> PressureEnergy<K, VISC, COND> {
     }
 }
 
-impl<V: Vector, K: Kernel, const VISC: bool, const COND: bool> Scheme<V> for PressureEnergy<K, VISC, COND> {
+impl<V: Vector, K: Kernel> Scheme<V> for PressureEnergy<K> {
     type Kernel = K;
     type Extra = Extra;
     type DensityNbr = f64;
@@ -227,7 +223,7 @@ impl<V: Vector, K: Kernel, const VISC: bool, const COND: bool> Scheme<V> for Pre
         let term_i = Self::correction(i.grad_h, j.mu) / i.pbar;
         let term_j = Self::correction(j.grad_h, i.mu) / j.pbar;
         let mut f = uu * (term_i * dwi + term_j * dwj);
-        if VISC && vdotr < 0.0 {
+        if self.c.visc && vdotr < 0.0 {
             let rho_ij = 0.5 * (i.rho + j.rho);
             let lim = if self.c.balsara { 0.5 * (i.limiter + j.limiter) } else { 1.0 };
             let visc = lim * signal_velocity(0.5 * (i.alpha + j.alpha), self.c.beta, w, i.sound, j.sound, rho_ij);
@@ -235,7 +231,7 @@ impl<V: Vector, K: Kernel, const VISC: bool, const COND: bool> Scheme<V> for Pre
             s.dudt += 0.5 * j.mass * visc * dw_bar * w;
         }
         s.dudt += j.mass * uu * term_i * dwi * w;
-        if COND {
+        if self.c.cond {
             let rho_ij = 0.5 * (i.rho + j.rho);
             let vsig_u = ((i.pbar - j.pbar).abs() / rho_ij).sqrt();
             s.dudt += j.mass * self.c.alpha_u * vsig_u * (i.u - j.u) * dw_bar / rho_ij;
