@@ -21,6 +21,7 @@ pub mod kdtree;
 pub mod leaf_tree;
 pub mod runs;
 pub mod search;
+pub mod varint;
 
 use rayon::prelude::*;
 

@@ -1,43 +1,69 @@
 //! Ascending index lists kept as runs of consecutive indices: a group's candidates in Morton
-//! order come in short runs (about 4 on a 3D lattice: the 2x2x2 blocks of the curve), so a run
-//! (first index, length) in two u32 holds them in about half the memory of the list.
+//! order come in short runs (about 4 on a 3D lattice: the 2x2x2 blocks of the curve). Each run
+//! is stored as two LEB128 varints, its gap from the end of the run before and its length less
+//! one: a short run a little way on (the common case) takes 2 bytes, not the 8 of two u32. A busy
+//! pass keeps every group's list (the force pass and the pair exchange reuse the density pass's):
+//! sedov-3d at 56^3 peaked at 125.1 MB of heap in its set-up's passes with u32 pairs and at
+//! 113.1 MB with varints (heaptrack).
 
-/// An ascending list of distinct indices (below `u32::MAX`: particle indices), as runs `(first, len)` of consecutive ones, in one
-/// allocation of the exact length.
+use super::varint::{put, take};
+
+/// An ascending list of distinct indices (below `u32::MAX`: particle indices) as runs of
+/// consecutive ones: the count of indices, then per run the gap from the previous run's end (from
+/// 0 for the first) and its length less one, each a LEB128 varint, in one allocation of the
+/// exact length.
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct Runs(Box<[u32]>);
+pub struct Runs(Box<[u8]>);
 
 impl Runs {
     /// The runs of `sorted` (ascending and distinct).
     pub fn encode(sorted: &[u32]) -> Runs {
         debug_assert!(sorted.windows(2).all(|w| w[0] < w[1]), "ascending, distinct indices");
-        let count = sorted.windows(2).filter(|w| w[1] != w[0] + 1).count() + usize::from(!sorted.is_empty());
-        let mut out = Vec::with_capacity(2 * count);
+        if sorted.is_empty() {
+            return Runs::default();
+        }
+        // at most 5 bytes the count, and 10 a run (a 1-byte gap and length is the common case)
+        let mut out = Vec::with_capacity(5 + 2 * sorted.windows(2).filter(|w| w[1] != w[0] + 1).count() + 2);
+        put(&mut out, sorted.len() as u32);
+        let mut end = 0u32;
         let mut rest = sorted;
         while let Some(&first) = rest.first() {
             // the run is as long as the indices stay consecutive
             let len = rest.iter().zip(first..).take_while(|(x, want)| **x == *want).count();
-            out.push(first);
-            out.push(len as u32);
+            put(&mut out, first - end);
+            put(&mut out, len as u32 - 1);
+            end = first + len as u32;
             rest = &rest[len..];
         }
         Runs(out.into_boxed_slice())
     }
 
+    /// The runs as (first, length), ascending, and the count of indices.
+    fn runs_iter(&self) -> (usize, impl Iterator<Item = (u32, u32)> + '_) {
+        let bytes = &self.0[..];
+        if bytes.is_empty() {
+            return (0, Decoder { bytes, at: 0, end: 0 });
+        }
+        let mut at = 0;
+        let count = take(bytes, &mut at) as usize;
+        (count, Decoder { bytes, at, end: 0 })
+    }
+
     /// The indices, ascending, into `out` (replacing what it held).
     pub fn decode_into(&self, out: &mut Vec<u32>) {
         out.clear();
-        out.reserve(self.0.chunks_exact(2).map(|r| r[1] as usize).sum());
+        let (count, runs) = self.runs_iter();
+        out.reserve(count);
         // a run at a time: a range's length is known, so it is written without a capacity
         // check an index, as the flattened iterator of `iter` would need
-        for r in self.0.chunks_exact(2) {
-            out.extend(r[0]..r[0] + r[1]);
+        for (first, len) in runs {
+            out.extend(first..first + len);
         }
     }
 
     /// The indices, ascending.
     pub fn iter(&self) -> impl Iterator<Item = u32> + '_ {
-        self.0.chunks_exact(2).flat_map(|r| r[0]..r[0] + r[1])
+        self.runs_iter().1.flat_map(|(first, len)| first..first + len)
     }
 
     /// Whether the list is empty.
@@ -47,7 +73,34 @@ impl Runs {
 
     /// The number of runs.
     pub fn runs(&self) -> usize {
-        self.0.len() / 2
+        self.runs_iter().1.count()
+    }
+
+    /// The bytes it holds (its allocation).
+    pub fn bytes(&self) -> usize {
+        self.0.len()
+    }
+}
+
+/// The runs of a [`Runs`] from its first run on.
+struct Decoder<'a> {
+    bytes: &'a [u8],
+    at: usize,
+    /// The end of the run before (one past its last index).
+    end: u32,
+}
+
+impl Iterator for Decoder<'_> {
+    type Item = (u32, u32);
+    #[inline]
+    fn next(&mut self) -> Option<(u32, u32)> {
+        if self.at >= self.bytes.len() {
+            return None;
+        }
+        let first = self.end + take(self.bytes, &mut self.at);
+        let len = take(self.bytes, &mut self.at) + 1;
+        self.end = first + len;
+        Some((first, len))
     }
 }
 
@@ -63,9 +116,36 @@ mod tests {
         assert_eq!(r.iter().collect::<Vec<_>>(), vec![3, 4, 5, 9, 11, 12]);
         assert!(Runs::encode(&[]).is_empty());
         assert_eq!(Runs::encode(&[]).iter().count(), 0);
+        // varints of 1 to 5 bytes: gaps and lengths across the 7-bit boundaries, up to the top
+        let v: Vec<u32> = [0, 127, 128, 129, 16_383, 16_384, 2_097_151, 2_097_152, 268_435_455, 268_435_456]
+            .into_iter()
+            .chain(300..300 + 200)
+            .chain(u32::MAX - 20..u32::MAX)
+            .collect::<std::collections::BTreeSet<u32>>()
+            .into_iter()
+            .collect();
+        let r = Runs::encode(&v);
+        let mut out = Vec::new();
+        r.decode_into(&mut out);
+        assert_eq!(out, v);
+        assert_eq!(r.iter().collect::<Vec<_>>(), v);
+        // a lattice-like list (runs of 4 a little way apart) takes 2 bytes a run and the count
+        let v: Vec<u32> = (0..100u32).flat_map(|k| 40 * k..40 * k + 4).collect();
+        assert_eq!(Runs::encode(&v).bytes(), 2 + 2 * 100);
     }
 
     proptest! {
+        #[test]
+        fn sparse_wide_lists_round_trip(mut v in proptest::collection::vec(0u32..u32::MAX, 0..100)) {
+            v.sort_unstable();
+            v.dedup();
+            let r = Runs::encode(&v);
+            let mut out = Vec::new();
+            r.decode_into(&mut out);
+            prop_assert_eq!(&out, &v);
+            prop_assert_eq!(r.iter().collect::<Vec<_>>(), v);
+        }
+
         #[test]
         fn decoding_gives_the_list_back(mut v in proptest::collection::vec(0u32..2000, 0..300)) {
             v.sort_unstable();
@@ -74,6 +154,7 @@ mod tests {
             let mut out = vec![7];
             r.decode_into(&mut out);
             prop_assert_eq!(&out, &v);
+            prop_assert_eq!(r.iter().collect::<Vec<_>>(), v.clone());
             let breaks = v.windows(2).filter(|w| w[1] != w[0] + 1).count();
             prop_assert_eq!(r.runs(), if v.is_empty() { 0 } else { breaks + 1 });
         }

@@ -20,8 +20,8 @@ use crate::kernel::{Kernel, Scale};
 use crate::neighbours::groups::{active_groups, split_groups};
 use crate::neighbours::runs::Runs;
 use crate::neighbours::search::{Scratch, Search};
-use crate::neighbours::transpose;
 use crate::neighbours::{NeighbourMethod, Point};
+use crate::neighbours::{transpose, varint};
 use crate::particles::{Particle, permute};
 use crate::physics::scheme::{DensitySum, Scheme, SchemeVisitor, Smoothing, TimestepFactors};
 use crate::smoothing;
@@ -172,12 +172,13 @@ const CORE: f64 = 1.05;
 const SHARE_SLACK: f64 = 1.05;
 
 /// The pairs of one group's active particles that a force pass evaluated: for each active
-/// member in order, `lens` holds how many, and `idx` the partners j (ascending). The pair
-/// exchange that follows walks these instead of searching again (measured in its commit).
+/// member in order, its partners j (ascending) as varint gaps ([`varint::put_ascending`]) in
+/// `bytes`, its row ending at `ends[k]`. The pair exchange that follows walks these instead of
+/// searching again (measured in its commit).
 #[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 struct GroupPairs {
-    lens: Vec<u32>,
-    idx: Vec<u32>,
+    ends: Vec<u32>,
+    bytes: Vec<u8>,
 }
 
 /// The pairs are recorded only when at most this fraction of the particles is active: a pass
@@ -812,8 +813,8 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         return;
                     }
                     if record {
-                        slot.lens.clear();
-                        slot.idx.clear();
+                        slot.ends.clear();
+                        slot.bytes.clear();
                     } else {
                         // a busy pass records nothing: free what the last sparse pass grew,
                         // which sat beside this pass's lists (peak heap of sedov-3d at 56^3
@@ -854,7 +855,8 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         let s2i = support[i] * support[i];
                         let bin_i = limiter.map_or(0, |l| l.bins[i]);
                         let mut fastest = bin_i;
-                        let before = slot.as_deref().map_or(0, |r| r.idx.len());
+                        // the gaps of this member's row start from 0
+                        let mut next = 0u32;
                         pairs_within(ri, s2i, &b.cpos, &b.cval, &mut b.hits);
                         for &k in &b.hits {
                             let k = k as usize;
@@ -884,12 +886,12 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                                 continue;
                             }
                             if let Some(r) = slot.as_deref_mut() {
-                                r.idx.push(j as u32);
+                                varint::put_ascending(&mut r.bytes, &mut next, j as u32);
                             }
                             scheme.force_pair(&mut s, me, &nbr[j], dx, r2);
                         }
                         if let Some(r) = slot.as_deref_mut() {
-                            r.lens.push((r.idx.len() - before) as u32);
+                            r.ends.push(r.bytes.len() as u32);
                         }
                         if let Some(l) = limiter {
                             l.fastest[i].store(fastest, Ordering::Relaxed);
@@ -1157,10 +1159,10 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                 let rows = || {
                     groups.iter().zip(&self.pairs).flat_map(|(g, r)| {
                         let mut at = 0usize;
-                        g.clone().filter(|&y| active[y]).zip(r.lens.iter()).map(move |(y, &len)| {
-                            let row = &r.idx[at..at + len as usize];
-                            at += len as usize;
-                            (y as u32, row.iter().copied())
+                        g.clone().filter(|&y| active[y]).zip(r.ends.iter()).map(move |(y, &end)| {
+                            let row = varint::ascending(&r.bytes[at..end as usize]);
+                            at = end as usize;
+                            (y as u32, row)
                         })
                     })
                 };
@@ -1171,23 +1173,24 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                         if !cut.mine(gi) {
                             return;
                         }
-                        // the offset of the next active member's row in r.idx, and its index in r.lens
+                        // where the next active member's row starts in r.bytes, and its index in r.ends
                         let (mut at, mut row) = (0usize, 0usize);
                         for (k, x) in g.clone().enumerate() {
                             if !member(x) {
                                 continue; // inactive: it has no row
                             }
                             let mut e = Exchange::default();
-                            let partners = if active[x] {
-                                let len = r.lens[row] as usize;
+                            if active[x] {
+                                let end = r.ends[row] as usize;
                                 row += 1;
-                                at += len;
-                                &r.idx[at - len..at]
+                                for y in varint::ascending(&r.bytes[at..end]) {
+                                    kick(&mut e, x, y as usize);
+                                }
+                                at = end;
                             } else {
-                                &from[start[x] as usize..start[x + 1] as usize]
-                            };
-                            for &y in partners {
-                                kick(&mut e, x, y as usize);
+                                for &y in &from[start[x] as usize..start[x + 1] as usize] {
+                                    kick(&mut e, x, y as usize);
+                                }
                             }
                             e.seen = scheme.velocity(&nbr[x]);
                             gb[k] = apply(x, &mut gp[k], &mut gc[k], &e);
