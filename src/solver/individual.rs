@@ -83,6 +83,8 @@ impl<V: Point> Simulation<V> {
             // t = 0 is every particle's first synchronisation
             c.kinetic = 0.5 * p.vel.norm2();
         }
+        // freed before the exchange, where the set-up's heap peaks (1.4 MB at sedov-3d 56^3)
+        drop(dt);
         // the first kicks of the pairs whose particles start in different bins
         let touched: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
         let end: Vec<u64> = self.clocks.iter().map(|c| c.end).collect();
@@ -249,6 +251,8 @@ impl<V: Point> Simulation<V> {
             let b = next_bin(wanted, limit, c.bin, next);
             c.open(&tl, next, b, p.vel, p.acc, p.u, p.dudt);
         });
+        // freed before the exchange, where a sparse step's heap peaks (1.4 MB at sedov-3d 56^3)
+        drop(crit);
 
         // wake the inactive particles an active neighbour found too slow (Durier & Dalla
         // Vecchia 2012): the step ends at the first end of a step of the bin the limiter allows

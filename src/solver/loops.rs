@@ -192,8 +192,6 @@ const RECORD_ACTIVE_FRACTION: f64 = 0.25;
 struct ForceView<V, N> {
     pos: Vec<V>,
     nbr: Vec<N>,
-    /// The supports (length); their squares are recomputed (the same bits as the pass's).
-    support: Vec<f64>,
     /// Where the exchange finds the pass's pairs.
     partners: Partners,
 }
@@ -202,11 +200,13 @@ struct ForceView<V, N> {
 enum Partners {
     /// The pass recorded them ([`GroupPairs`], in `Runner::pairs`): a sparse pass.
     Recorded,
-    /// Each pass group's candidates, as the pass tested them (ascending): a busy pass. The
-    /// exchange tests them again, bit for bit as the pass did. The pass had these lists anyway
-    /// (16 MB of runs at the busiest pass of sedov-3d at 56^3, heaptrack): recording its pairs
-    /// too would add every pair, 4 B each, to that peak.
-    Candidates(Vec<Runs>),
+    /// Each pass group's candidates, as the pass tested them (ascending), and every particle's
+    /// support (length; the squares are recomputed, the same bits as the pass's): a busy pass.
+    /// The exchange tests them again, bit for bit as the pass did. The pass had these lists
+    /// anyway (16 MB of runs at the busiest pass of sedov-3d at 56^3 as u32 pairs, ~4 MB as
+    /// varints, heaptrack): recording its pairs too would add every pair to that peak. A sparse
+    /// pass's exchange needs no supports, so only this one keeps them (1.4 MB at 56^3).
+    Candidates { lists: Vec<Runs>, support: Vec<f64> },
 }
 
 /// What the solver does with a particle's [`Exchange`] (its kicks, on its clock), returning the
@@ -916,13 +916,18 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                 share_limiter(l);
             }
         }
+        if !record {
+            // a busy pass's slots are empty: free their array too (1.6 MB at sedov-3d 56^3's
+            // set-up, whose exchange peaks the heap as high as the late sparse passes)
+            self.pairs = Vec::new();
+        }
         let partners = if keep {
-            Partners::Candidates(lists)
+            Partners::Candidates { lists, support }
         } else {
-            drop(lists); // served
+            drop((lists, support)); // served
             Partners::Recorded
         };
-        self.last = work.reuse_search.then_some(ForceView { pos: kept_pos, nbr, support, partners });
+        self.last = work.reuse_search.then_some(ForceView { pos: kept_pos, nbr, partners });
     }
 }
 
@@ -1109,7 +1114,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         let Some(view) = self.last.take() else {
             unreachable!("the pair exchange follows a force pass of individual stepping")
         };
-        let ForceView { pos, nbr, support, partners } = &view;
+        let ForceView { pos, nbr, partners } = &view;
         let scheme = &self.scheme;
         let domain = &self.domain;
         let PairClocks { active, touched, begin, end, now, tick } = *clocks;
@@ -1199,7 +1204,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                 );
                 started
             }
-            Partners::Candidates(lists) => {
+            Partners::Candidates { lists, support } => {
                 // each group's centre as the pass took it: every pair test below is the pass's,
                 // on the same copies (a periodic box) and in the same order of subtraction, so
                 // that a pair is kicked on both of its particles or on neither
