@@ -45,7 +45,13 @@ pub trait Kernel: Copy + Send + Sync + Default + 'static {
     /// dW/dr with the normalisation of h computed once; the same bits as [`Kernel::dw_dr`].
     #[inline]
     fn dw_dr_with(r: f64, h: f64, s: &Scale, dim: usize) -> f64 {
-        s.dw * Self::df(r / h, dim)
+        Self::dw_dr_norm(r, h, s.dw, dim)
+    }
+    /// dW/dr with the gradient's normalisation `dw` = [`Scale::dw`] at h given alone (what a
+    /// force view keeps: it needs no other); the same bits as [`Kernel::dw_dr`].
+    #[inline]
+    fn dw_dr_norm(r: f64, h: f64, dw: f64, dim: usize) -> f64 {
+        dw * Self::df(r / h, dim)
     }
     /// dW/dh with the normalisation of h computed once; the same bits as [`Kernel::dw_dh`].
     #[inline]

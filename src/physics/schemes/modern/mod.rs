@@ -152,8 +152,9 @@ pub struct Extra {
 pub struct ForceNbr<V> {
     vel: V,
     h: f64,
-    /// The kernel's normalisations at h.
-    scale: Scale,
+    /// The kernel's gradient normalisation at h, sigma_d / h^(d+1) ([`Scale::dw`]; the force pass
+    /// reads no other, and a view is one of every particle's).
+    dw_norm: f64,
     rho: f64,
     sound: f64,
     mass: f64,
@@ -227,7 +228,7 @@ impl<V: Vector, K: Kernel> Scheme<V> for Modern<K> {
         ForceNbr {
             vel: p.vel,
             h: p.h,
-            scale: Scale::new::<K>(p.h, V::DIM),
+            dw_norm: Scale::new::<K>(p.h, V::DIM).dw,
             rho: p.rho,
             sound: p.sound,
             mass: p.mass,
@@ -248,8 +249,8 @@ impl<V: Vector, K: Kernel> Scheme<V> for Modern<K> {
         let d = V::DIM;
         let r = r2.sqrt();
         let inv_r = 1.0 / r;
-        let dwi = K::dw_dr_with(r, i.h, &i.scale, d);
-        let dwj = K::dw_dr_with(r, j.h, &j.scale, d);
+        let dwi = K::dw_dr_norm(r, i.h, i.dw_norm, d);
+        let dwj = K::dw_dr_norm(r, j.h, j.dw_norm, d);
         let dw_bar = 0.5 * (dwi + dwj);
         let dv = i.vel - j.vel;
         let vdotr = dv.dot(dx);
