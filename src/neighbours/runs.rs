@@ -3,8 +3,9 @@
 //! is stored as two LEB128 varints, its gap from the end of the run before and its length less
 //! one: a short run a little way on (the common case) takes 2 bytes, not the 8 of two u32. A busy
 //! pass keeps every group's list (the force pass and the pair exchange reuse the density pass's):
-//! sedov-3d at 56^3 peaked at 125.1 MB of heap in its set-up's passes with u32 pairs and at
-//! 113.1 MB with varints (heaptrack).
+//! sedov-3d at 56^3 peaked at 125.1 MB of heap early in the run (the second twentieth of
+//! heaptrack's timeline, probably the set-up's busy passes) with u32 pairs and at 113.1 MB with
+//! varints.
 
 use super::varint::{put, take};
 
@@ -22,8 +23,10 @@ impl Runs {
         if sorted.is_empty() {
             return Runs::default();
         }
-        // at most 5 bytes the count, and 10 a run (a 1-byte gap and length is the common case)
-        let mut out = Vec::with_capacity(5 + 2 * sorted.windows(2).filter(|w| w[1] != w[0] + 1).count() + 2);
+        // room for the count (5 bytes at most) and 2 bytes a run (a 1-byte gap and length, the
+        // common case; a longer varint grows the vector)
+        let runs = sorted.windows(2).filter(|w| w[1] != w[0] + 1).count() + 1;
+        let mut out = Vec::with_capacity(5 + 2 * runs);
         put(&mut out, sorted.len() as u32);
         let mut end = 0u32;
         let mut rest = sorted;
@@ -41,11 +44,9 @@ impl Runs {
     /// The runs as (first, length), ascending, and the count of indices.
     fn runs_iter(&self) -> (usize, impl Iterator<Item = (u32, u32)> + '_) {
         let bytes = &self.0[..];
-        if bytes.is_empty() {
-            return (0, Decoder { bytes, at: 0, end: 0 });
-        }
         let mut at = 0;
-        let count = take(bytes, &mut at) as usize;
+        // the empty list holds no bytes, not even its count
+        let count = if bytes.is_empty() { 0 } else { take(bytes, &mut at) as usize };
         (count, Decoder { bytes, at, end: 0 })
     }
 
