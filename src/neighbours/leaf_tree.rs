@@ -50,8 +50,14 @@ struct Node<V> {
 pub struct LeafTree<V> {
     /// Depth-first: a node's first child follows it, its second comes after the first's subtree.
     nodes: Vec<Node<V>>,
-    /// The positions the tree was built on, by index.
-    pos: Vec<V>,
+    /// The positions the tree was built on, by index, rounded to f32 (`V::DIM` a particle): the
+    /// tree only filters candidates (the pair tests are the caller's, exact, on the current
+    /// positions), so a rounded copy serves once the caller's drift bound covers the rounding
+    /// ([`LeafTree::rounding`]); half the bytes of an f64 copy (2.1 MB at 56^3 in 3D).
+    pos: Vec<f32>,
+    /// The largest distance between a position and its rounding (length).
+    rounding: f64,
+    _dim: std::marker::PhantomData<V>,
 }
 
 impl<V: Point> LeafTree<V> {
@@ -60,16 +66,39 @@ impl<V: Point> LeafTree<V> {
         debug_assert_eq!(pos.len(), class_of.len());
         let frame = MortonFrame::of(pos.iter().copied());
         let keys: Vec<u64> = pos.iter().map(|p| frame.key(p)).collect();
-        let mut tree = LeafTree { nodes: Vec::with_capacity(2 * pos.len() / LEAF_SIZE + 2), pos: pos.to_vec() };
+        let rounded: Vec<f32> = pos.iter().flat_map(|p| (0..V::DIM).map(|k| p.get(k) as f32)).collect();
+        let mut tree = LeafTree {
+            nodes: Vec::with_capacity(2 * pos.len() / LEAF_SIZE + 2),
+            pos: rounded,
+            rounding: 0.0,
+            _dim: std::marker::PhantomData,
+        };
+        // a maximum: the same whatever the order
+        let r2 = pos.iter().enumerate().map(|(j, p)| (*p - tree.position(j)).norm2()).fold(0.0, f64::max);
+        // a position beyond f32's range rounds to infinity: the bound is then infinite and every
+        // particle a candidate (correct, if slow), never a missed pair
+        tree.rounding = if r2.is_nan() { f64::INFINITY } else { r2.sqrt() };
         if !pos.is_empty() {
             tree.node(&keys, class_of, 0..pos.len(), 0);
         }
         tree
     }
 
-    /// The positions the tree was built on, by index.
-    pub fn positions(&self) -> &[V] {
-        &self.pos
+    /// The position particle `j` was built on, as the tree holds it (rounded to f32).
+    #[inline]
+    pub fn position(&self, j: usize) -> V {
+        let d = V::DIM;
+        let mut c = [0.0f64; 3];
+        for (k, x) in self.pos[j * d..j * d + d].iter().enumerate() {
+            c[k] = f64::from(*x);
+        }
+        V::from_slice(&c[..d])
+    }
+
+    /// The largest distance between a build position and the tree's rounding of it (length):
+    /// the drift bound of a tree just built.
+    pub fn rounding(&self) -> f64 {
+        self.rounding
     }
 
     /// Appends the subtree of `range` and returns its node.
@@ -78,8 +107,12 @@ impl<V: Point> LeafTree<V> {
         let (start, end) = (range.start, range.end);
         self.nodes.push(Node { bounds: Bounds::default(), start: start as u32, end: end as u32, second: 0, kmax: 0 });
         if end - start <= LEAF_SIZE {
+            let mut bounds = Bounds::default();
+            for j in range {
+                bounds.add(self.position(j));
+            }
             let node = &mut self.nodes[id];
-            node.bounds = Bounds::of(&self.pos[range]);
+            node.bounds = bounds;
             node.kmax = class_of[start..end].iter().copied().max().unwrap_or(0);
             return id;
         }
@@ -125,7 +158,7 @@ impl<V: Point> LeafTree<V> {
                 for j in node.start as usize..node.end as usize {
                     hit[count] = j as u32;
                     // branch-free: the slot advances only if j passes
-                    count += usize::from((self.pos[j] - *center).norm2() <= r2[class_of[j] as usize]);
+                    count += usize::from((self.position(j) - *center).norm2() <= r2[class_of[j] as usize]);
                 }
                 out.extend_from_slice(&hit[..count]);
             }

@@ -240,7 +240,12 @@ impl<V: Point> Search<V> {
                 Index::Classes(classes)
             }
         };
-        Search { index, class_of, smax, drift: 0.0, domain: Domain::Free }
+        // the tree holds its build positions rounded (to f32): its bound starts at the rounding
+        let drift = match &index {
+            Index::Tree(tree) => tree.rounding(),
+            Index::Classes(_) => 0.0,
+        };
+        Search { index, class_of, smax, drift, domain: Domain::Free }
     }
 
     /// The same index serving queries in `domain` (built positions inside it): in a periodic
@@ -253,8 +258,9 @@ impl<V: Point> Search<V> {
     /// Sets the drift bound to how far any particle has moved since the build (length: the
     /// largest distance between `pos`, every particle's current position by index, and its
     /// build position; the minimum-image distance in a periodic box), and returns it. The tree
-    /// keeps its build positions by particle, the classes of the other methods by class: each
-    /// compares its own copy, so no index needs a second one.
+    /// keeps its build positions by particle (rounded to f32, so that its bound also covers
+    /// the rounding and the candidates it filters on them stay a superset), the classes of the
+    /// other methods by class: each compares its own copy, so no index needs a second one.
     pub fn update_drift(&mut self, pos: &[V]) -> f64 {
         debug_assert_eq!(pos.len(), self.len(), "one position a particle indexed");
         let domain = &self.domain;
@@ -262,7 +268,7 @@ impl<V: Point> Search<V> {
         // a maximum, the same whatever the order it is taken in
         let d2 = match &self.index {
             Index::Tree(tree) => {
-                pos.par_iter().zip(tree.positions().par_iter()).map(|(a, b)| moved(a, b)).reduce(|| 0.0, f64::max)
+                pos.par_iter().enumerate().map(|(j, a)| moved(a, &tree.position(j))).reduce(|| 0.0, f64::max)
             }
             Index::Classes(classes) => classes
                 .iter()
@@ -652,13 +658,23 @@ mod tests {
         assert!(across > 0, "some particle wrapped");
         for method in [NeighbourMethod::Kdtree, NeighbourMethod::Cells, NeighbourMethod::Brute] {
             let mut search = Search::build(method, &pos, &s);
-            assert_eq!(search.update_drift(&pos), 0.0, "{method:?}: nothing moved");
-            assert_eq!(search.update_drift(&moved), free, "{method:?}");
-            assert_eq!(search.drift(), free, "{method:?}: the bound is set");
+            // the tree compares with its f32 copy: its bound is the move plus at most the
+            // rounding (positions below 1 here: 2^-24 a coordinate)
+            let rounding = if method == NeighbourMethod::Kdtree { 3f64.sqrt() * 2f64.powi(-24) } else { 0.0 };
+            let built = search.drift();
+            assert!(built <= rounding, "{method:?}: the bound of a new index {built}");
+            let still = search.update_drift(&pos);
+            assert!(
+                still <= rounding && (method == NeighbourMethod::Kdtree || still == 0.0),
+                "{method:?}: nothing moved"
+            );
+            let d = search.update_drift(&moved);
+            assert!((d - free).abs() <= rounding, "{method:?}: {d} against {free}");
+            assert_eq!(search.drift(), d, "{method:?}: the bound is set");
             // a wrap across a face is the minimum-image move, not the box's width
             let mut boxed = Search::build(method, &pos, &s).with_domain(domain);
             let d = boxed.update_drift(&wrapped);
-            assert!((d - free).abs() < 1e-12, "{method:?}: {d} in the box against {free}");
+            assert!((d - free).abs() < 1e-12 + rounding, "{method:?}: {d} in the box against {free}");
         }
     }
 }
