@@ -58,7 +58,7 @@ use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 use rayon::prelude::*;
 
 use super::loops::{Exchange, LIMIT_BINS, Limiter, PairClocks, Work};
-use super::timebins::{Clock, MAX_BIN, Timeline, next_bin, ticks};
+use super::timebins::{Clock, Fine, FineTable, MAX_BIN, Timeline, next_bin, ticks};
 use super::{Simulation, integrate};
 use crate::error::{Error, Result};
 use crate::neighbours::Point;
@@ -75,6 +75,7 @@ impl<V: Point> Simulation<V> {
         let active = vec![true; n];
         self.passes.timesteps(&self.particles, &active, &factors, &mut dt);
         self.clocks = vec![Clock::default(); n];
+        self.fine = FineTable::default();
         for i in 0..n {
             let b = self.bin(&tl, i, dt[i] * first)?;
             let p = &self.particles[i];
@@ -114,9 +115,12 @@ impl<V: Point> Simulation<V> {
         // each kicked particle's kicks applied as the exchange finds them (no buffer of them: it
         // held 17 MB at 56^3 in 3D, heaptrack), returning the energy its kick booked to u (mass
         // x energy / mass), summed below in index order: the same sum for any thread count
-        let apply = |x: usize, p: &mut Particle<V>, c: &mut Clock<V>, e: &Exchange<V>| -> f64 {
+        let apply = |x: usize, p: &mut Particle<V>, c: &mut Clock<V>, e: &Exchange<V>, old: &Fine<V>| {
             let a = active[x];
             let mut booked = 0.0;
+            // every active particle opened a step, whose state this sets whole; an inactive
+            // one's without an energy equation keeps its pending_du (0)
+            let mut fine = Fine { pending_du: if a { 0.0 } else { old.pending_du }, ..Fine::default() };
             c.v_half += e.dv_close + e.dv_open;
             if energy {
                 c.u_half += e.du_close + e.du_open;
@@ -130,11 +134,11 @@ impl<V: Point> Simulation<V> {
                 // on shorter clocks kick it themselves: the prediction ramps with their rate
                 let own_open = 0.5 * tl.span(c.end - now);
                 p.vel += e.dv_close;
-                c.pending_dv = e.dv_open + e.acc_fine * own_open;
+                fine.pending_dv = e.dv_open + e.acc_fine * own_open;
                 c.drift_acc -= e.acc_fine;
                 if energy {
                     p.u += e.du_close;
-                    c.pending_du = e.du_open + e.dudt_fine * own_open;
+                    fine.pending_du = e.du_open + e.dudt_fine * own_open;
                     c.drift_dudt -= e.dudt_fine;
                     // the step's kicks changed |v|^2/2 by what they did, not by the work
                     // v_seen . dv that the pair terms' du/dt paid for: the difference goes
@@ -151,21 +155,22 @@ impl<V: Point> Simulation<V> {
                 }
             } else {
                 // the pairs' true kicks since their last replace the ramp that predicted them
-                let ramped = tl.span(now - c.fine_since);
-                p.vel += e.dv_close + c.pending_dv - c.fine_acc * ramped;
-                c.pending_dv = e.dv_open;
+                let ramped = tl.span(now - old.since);
+                p.vel += e.dv_close + old.pending_dv - old.acc * ramped;
+                fine.pending_dv = e.dv_open;
                 if energy {
-                    p.u += e.du_close + c.pending_du - c.fine_dudt * ramped;
-                    c.pending_du = e.du_open;
+                    p.u += e.du_close + old.pending_du - old.dudt * ramped;
+                    fine.pending_du = e.du_open;
                 }
             }
-            c.fine_acc = e.acc_fine;
-            c.fine_dudt = e.dudt_fine;
-            c.fine_since = now;
-            booked
+            fine.acc = e.acc_fine;
+            fine.dudt = e.dudt_fine;
+            fine.since = now;
+            (booked, fine)
         };
         let mut booked = vec![0.0; n];
-        self.passes.exchange(&pc, &mut self.particles, &mut self.clocks, &apply, &mut booked);
+        let fine = self.passes.exchange(&pc, &mut self.particles, &mut self.clocks, &self.fine, &apply, &mut booked);
+        self.fine.apply(&mut self.clocks, fine);
         if energy {
             self.booked += booked.iter().sum::<f64>();
         }
@@ -203,8 +208,9 @@ impl<V: Point> Simulation<V> {
         );
         // every particle drifted to `next`, and the inactive ones' derived quantities predicted,
         // in one sweep
-        let drift = drifter::<V>(tl.span(next - self.now), energy);
+        let drift = drifter::<V>(tl.span(next - self.now), energy, &self.fine);
         self.passes.drift_predict(&mut self.particles, &self.clocks, &active, &drift);
+        drop(drift);
 
         let fastest: Vec<AtomicU8> = (0..n).into_par_iter().map(|_| AtomicU8::new(u8::MAX)).collect();
         let wake: Vec<AtomicU8> = (0..n).into_par_iter().map(|_| AtomicU8::new(u8::MAX)).collect();
@@ -316,16 +322,17 @@ impl<V: Point> Simulation<V> {
 /// The drift of a particle by `dt` (none if `dt` is 0): the position with its half-kicked
 /// velocity; velocity, u and h with their last rates, and the density with h (rho h^d
 /// constant). A predicted h that is not positive keeps the last one.
-fn drifter<V: Point>(dt: f64, energy: bool) -> impl Fn(&mut Particle<V>, &Clock<V>) + Sync {
+fn drifter<V: Point>(dt: f64, energy: bool, table: &FineTable<V>) -> impl Fn(&mut Particle<V>, &Clock<V>) + Sync {
     let d = V::DIM as i32;
     move |p, c| {
         if dt == 0.0 {
             return;
         }
         p.pos += c.v_half * dt;
-        p.vel += (c.drift_acc + c.fine_acc) * dt;
+        let fine = table.of(c);
+        p.vel += (c.drift_acc + fine.acc) * dt;
         if energy {
-            p.u += (c.drift_dudt + c.fine_dudt) * dt;
+            p.u += (c.drift_dudt + fine.dudt) * dt;
         }
         let h = p.h + p.dhdt * dt;
         if h.is_finite() && h > 0.0 {

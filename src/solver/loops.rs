@@ -26,7 +26,7 @@ use crate::particles::{Particle, permute};
 use crate::physics::scheme::{DensitySum, Scheme, SchemeVisitor, Smoothing, TimestepFactors};
 use crate::smoothing;
 
-use super::timebins::Clock;
+use super::timebins::{Clock, Fine, FineTable, NO_SLOT};
 
 /// What the solver asks of a scheme, whatever its type.
 pub(crate) trait Passes<V: Point>: Send {
@@ -79,16 +79,19 @@ pub(crate) trait Passes<V: Point>: Send {
     /// The smallest timestep any particle allows, and that particle's index.
     fn timestep(&self, parts: &[Particle<V>], c: &TimestepFactors) -> (f64, usize);
     /// Individual stepping's pair exchange after the last force pass and the new steps
-    /// (see [`Exchange`]): for each particle x that is active or touched, `booked[x] =
-    /// apply(x, particle x, clock x, its exchange)`; the others are left as they are.
+    /// (see [`Exchange`]): for each particle x that is active or touched, `(booked[x], new) =
+    /// apply(x, particle x, clock x, its exchange, its state in `fine`)`; the others are left
+    /// as they are. Returns, by group of the pass (so ascending by x), each new state that the
+    /// table must take (the particle has a slot, or the state is not zero).
     fn exchange(
         &mut self,
         clocks: &PairClocks<'_>,
         parts: &mut [Particle<V>],
         state: &mut [Clock<V>],
+        fine: &FineTable<V>,
         apply: &Apply<'_, V>,
         booked: &mut [f64],
-    );
+    ) -> Vec<Vec<(u32, Fine<V>)>>;
     /// Reorders the scheme's fields as the particles were (new k = old `perm[k]`).
     fn permute(&mut self, perm: &[usize]);
     /// Sets the active fraction up to which a force pass records its pairs (tests: 0 never
@@ -209,9 +212,11 @@ enum Partners {
     Candidates { lists: Vec<Runs>, support: Vec<f64> },
 }
 
-/// What the solver does with a particle's [`Exchange`] (its kicks, on its clock), returning the
+/// What the solver does with a particle's [`Exchange`] (its kicks, on its clock and its
+/// [`Fine`] state), returning its new state and the
 /// energy booked ([`Passes::exchange`]).
-pub(crate) type Apply<'a, V> = dyn Fn(usize, &mut Particle<V>, &mut Clock<V>, &Exchange<V>) -> f64 + Sync + 'a;
+pub(crate) type Apply<'a, V> =
+    dyn Fn(usize, &mut Particle<V>, &mut Clock<V>, &Exchange<V>, &Fine<V>) -> (f64, Fine<V>) + Sync + 'a;
 /// A particle's closing kick in [`Passes::close_steps`]: (index, particle, clock) -> the step's
 /// length dt (time), 0 where its step goes on.
 pub(crate) type Kick<'a, V> = dyn Fn(usize, &mut Particle<V>, &mut Clock<V>) -> f64 + Sync + 'a;
@@ -1105,9 +1110,10 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         clocks: &PairClocks<'_>,
         parts: &mut [Particle<V>],
         state: &mut [Clock<V>],
+        fine: &FineTable<V>,
         apply: &Apply<'_, V>,
         booked: &mut [f64],
-    ) {
+    ) -> Vec<Vec<(u32, Fine<V>)>> {
         let _timer = distributed::time(distributed::Phase::PairExchange);
         // the view serves this exchange only: dropped at its end, so that its lists and copies
         // are not held between steps (where frames and snapshots are made)
@@ -1149,6 +1155,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         // a distributed run cuts the groups by their members: each rank kicks its own range's
         // (every input is the same on every rank) and the ranks then share them
         let cut = Cut::by(groups, member, false);
+        let alone = cut.alone();
         let split = |parts, state, booked| {
             split_groups(parts, groups)
                 .into_par_iter()
@@ -1157,7 +1164,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                 .zip(groups.par_iter())
         };
         // the rank's own work starts after the transposition, which every rank does whole
-        let started = match partners {
+        let (started, mut out) = match partners {
             Partners::Recorded => {
                 // an active member's partners are its row; an inactive one's, every active y
                 // whose row holds it, ascending (the groups cover the indices in order)
@@ -1173,10 +1180,13 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                 };
                 let (start, from) = transpose(n, rows, |x| !active[x]);
                 let started = Instant::now();
-                split(parts, state, booked).zip(self.pairs.par_iter()).enumerate().for_each(
-                    |(gi, ((((gp, gc), gb), g), r))| {
+                let out: Vec<Vec<(u32, Fine<V>)>> = split(parts, state, booked)
+                    .zip(self.pairs.par_iter())
+                    .enumerate()
+                    .map(|(gi, ((((gp, gc), gb), g), r))| {
+                        let mut out = Vec::new();
                         if !cut.mine(gi) {
-                            return;
+                            return out;
                         }
                         // where the next active member's row starts in r.bytes, and its index in r.ends
                         let (mut at, mut row) = (0usize, 0usize);
@@ -1198,11 +1208,19 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                                 }
                             }
                             e.seen = scheme.velocity(&nbr[x]);
-                            gb[k] = apply(x, &mut gp[k], &mut gc[k], &e);
+                            let c = &mut gc[k];
+                            let (b, new) = apply(x, &mut gp[k], c, &e, &fine.of(c));
+                            gb[k] = b;
+                            // alone, a slot is rewritten here; the other ranks must see it
+                            let done = alone && fine.rewrite(c, &new);
+                            if !done && (c.slot != NO_SLOT || !new.is_zero()) {
+                                out.push((x as u32, new));
+                            }
                         }
-                    },
-                );
-                started
+                        out
+                    })
+                    .collect();
+                (started, out)
             }
             Partners::Candidates { lists, support } => {
                 // each group's centre as the pass took it: every pair test below is the pass's,
@@ -1218,53 +1236,66 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                 let (start, from) = transpose(n, rows, |x| !active[x] && member(x));
                 let s2 = |i: usize| support[i] * support[i];
                 let started = Instant::now();
-                split(parts, state, booked).zip(lists.par_iter().zip(centers.par_iter())).enumerate().for_each_init(
-                    || (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
-                    |(cand, cpos, cval, hits), (gi, ((((gp, gc), gb), g), (list, center)))| {
-                        if !cut.mine(gi) {
-                            return;
-                        }
-                        if let Some(c) = center {
-                            list.decode_into(cand);
-                            gather_beside(domain, *c, cand, pos, s2, cpos, cval);
-                        }
-                        for (k, x) in g.clone().enumerate() {
-                            if !member(x) {
-                                continue;
+                let out: Vec<Vec<(u32, Fine<V>)>> = split(parts, state, booked)
+                    .zip(lists.par_iter().zip(centers.par_iter()))
+                    .enumerate()
+                    .map_init(
+                        || (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
+                        |(cand, cpos, cval, hits), (gi, ((((gp, gc), gb), g), (list, center)))| {
+                            let mut out = Vec::new();
+                            if !cut.mine(gi) {
+                                return out;
                             }
-                            let mut e = Exchange::default();
-                            if let (true, Some(c)) = (active[x], center) {
-                                // the force pass's test of member x against its candidates
-                                let px = domain.near(pos[x], *c);
-                                pairs_within(px, s2(x), cpos, cval, hits);
-                                for &hit in hits.iter() {
-                                    let hit = hit as usize;
-                                    let y = cand[hit] as usize;
-                                    if y != x && (px - cpos[hit]).norm2() != 0.0 {
-                                        kick(&mut e, x, y);
-                                    }
+                            if let Some(c) = center {
+                                list.decode_into(cand);
+                                gather_beside(domain, *c, cand, pos, s2, cpos, cval);
+                            }
+                            for (k, x) in g.clone().enumerate() {
+                                if !member(x) {
+                                    continue;
                                 }
-                            } else {
-                                // the force pass's test of each active y of a source group
-                                // against candidate x, in that group's frame
-                                for &gs in &from[start[x] as usize..start[x + 1] as usize] {
-                                    let gs = gs as usize;
-                                    let Some(c) = centers[gs] else { continue };
-                                    let px = domain.near(pos[x], c);
-                                    for y in groups[gs].clone().filter(|&y| active[y]) {
-                                        let r2 = (domain.near(pos[y], c) - px).norm2();
-                                        if ((r2 < s2(y)) | (r2 < s2(x))) && r2 != 0.0 {
+                                let mut e = Exchange::default();
+                                if let (true, Some(c)) = (active[x], center) {
+                                    // the force pass's test of member x against its candidates
+                                    let px = domain.near(pos[x], *c);
+                                    pairs_within(px, s2(x), cpos, cval, hits);
+                                    for &hit in hits.iter() {
+                                        let hit = hit as usize;
+                                        let y = cand[hit] as usize;
+                                        if y != x && (px - cpos[hit]).norm2() != 0.0 {
                                             kick(&mut e, x, y);
                                         }
                                     }
+                                } else {
+                                    // the force pass's test of each active y of a source group
+                                    // against candidate x, in that group's frame
+                                    for &gs in &from[start[x] as usize..start[x + 1] as usize] {
+                                        let gs = gs as usize;
+                                        let Some(c) = centers[gs] else { continue };
+                                        let px = domain.near(pos[x], c);
+                                        for y in groups[gs].clone().filter(|&y| active[y]) {
+                                            let r2 = (domain.near(pos[y], c) - px).norm2();
+                                            if ((r2 < s2(y)) | (r2 < s2(x))) && r2 != 0.0 {
+                                                kick(&mut e, x, y);
+                                            }
+                                        }
+                                    }
+                                }
+                                e.seen = scheme.velocity(&nbr[x]);
+                                let c = &mut gc[k];
+                                let (b, new) = apply(x, &mut gp[k], c, &e, &fine.of(c));
+                                gb[k] = b;
+                                // alone, a slot is rewritten here; the other ranks must see it
+                                let done = alone && fine.rewrite(c, &new);
+                                if !done && (c.slot != NO_SLOT || !new.is_zero()) {
+                                    out.push((x as u32, new));
                                 }
                             }
-                            e.seen = scheme.velocity(&nbr[x]);
-                            gb[k] = apply(x, &mut gp[k], &mut gc[k], &e);
-                        }
-                    },
-                );
-                started
+                            out
+                        },
+                    )
+                    .collect();
+                (started, out)
             }
         };
         if !cut.alone() {
@@ -1273,7 +1304,10 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
             distributed::share_where(parts, &mine, member);
             distributed::share_where(state, &mine, member);
             distributed::share_where(booked, &mine, member);
+            // each group's new states, by group: the ranks' ranges of the cut
+            distributed::share(&mut out, &cut.ranges);
         }
+        out
     }
 
     #[cfg(test)]

@@ -31,7 +31,7 @@ use crate::smoothing;
 use crate::space::{DVec2, DVec3, V1};
 use loops::{MakeRunner, Passes, Work};
 pub use state::State;
-use timebins::{Clock, Timeline};
+use timebins::{Clock, FineTable, Timeline};
 
 /// Options of a run that are not part of the scene.
 #[derive(Clone, Debug)]
@@ -156,6 +156,8 @@ pub struct Simulation<V: Point> {
     /// Individual stepping: the timeline, each particle's clock, and the current tick.
     timeline: Option<Timeline>,
     clocks: Vec<Clock<V>>,
+    /// The clocks' states of their pairs on shorter clocks, for the particles that have them.
+    fine: FineTable<V>,
     now: u64,
     /// Particle updates so far (sum over steps of the active particles), and in the last step.
     updates: u64,
@@ -216,6 +218,7 @@ impl<V: Point> Simulation<V> {
             dt_last: 0.0,
             timeline: None,
             clocks: Vec::new(),
+            fine: FineTable::default(),
             now: 0,
             updates: 0,
             active_last: 0,
@@ -355,6 +358,8 @@ impl<V: Point> Simulation<V> {
         let (perm, keys) = morton_sort(self.particles.iter().map(|p| p.pos));
         permute(&mut self.particles, &perm);
         permute(&mut self.clocks, &perm);
+        // the table read in the clocks' new order, without the states that fell back to zero
+        self.fine.compact(&mut self.clocks);
         self.passes.permute(&perm);
         self.groups =
             in_domain(&self.domain, &self.particles, leaf_groups(&keys, V::DIM, morton_bits(V::DIM), GROUP_SIZE));

@@ -12,7 +12,7 @@ use std::ops::Range;
 
 use serde::{Deserialize, Serialize};
 
-use super::timebins::{Clock, Timeline};
+use super::timebins::{FineTable, SavedClock, Timeline};
 use super::{RunOptions, Simulation, passes};
 use crate::codec;
 use crate::error::{Error, Result};
@@ -64,7 +64,8 @@ struct Saved<V> {
     step: u64,
     dt_last: f64,
     timeline: Option<Timeline>,
-    clocks: Vec<Clock<V>>,
+    /// Each clock with its state of the pairs on shorter clocks (one record a particle).
+    clocks: Vec<SavedClock<V>>,
     now: u64,
     updates: u64,
     active_last: usize,
@@ -86,7 +87,7 @@ impl<V: Point> Simulation<V> {
             step: self.step,
             dt_last: self.dt_last,
             timeline: self.timeline,
-            clocks: self.clocks.clone(),
+            clocks: self.fine.save(&self.clocks),
             now: self.now,
             updates: self.updates,
             active_last: self.active_last,
@@ -145,6 +146,7 @@ impl<V: Point> Simulation<V> {
             return Err(bad(format!("{} clocks for {n} particles", s.clocks.len())));
         }
         passes.restore_extra(&s.extra, n)?;
+        let (clocks, fine) = FineTable::restore(&s.clocks);
         let sim = Simulation {
             scene: scene.clone(),
             domain,
@@ -156,7 +158,8 @@ impl<V: Point> Simulation<V> {
             step: s.step,
             dt_last: s.dt_last,
             timeline: s.timeline,
-            clocks: s.clocks,
+            clocks,
+            fine,
             now: s.now,
             updates: s.updates,
             active_last: s.active_last,
