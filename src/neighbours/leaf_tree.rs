@@ -66,7 +66,9 @@ impl<V: Point> LeafTree<V> {
         debug_assert_eq!(pos.len(), class_of.len());
         let frame = MortonFrame::of(pos.iter().copied());
         let keys: Vec<u64> = pos.iter().map(|p| frame.key(p)).collect();
-        let rounded: Vec<f32> = pos.iter().flat_map(|p| (0..V::DIM).map(|k| p.get(k) as f32)).collect();
+        // the exact length: a flat_map's collect grows by doubling (4.2 MB for 2.1 at 56^3)
+        let mut rounded: Vec<f32> = Vec::with_capacity(pos.len() * V::DIM);
+        rounded.extend(pos.iter().flat_map(|p| (0..V::DIM).map(|k| p.get(k) as f32)));
         let mut tree = LeafTree {
             nodes: Vec::with_capacity(2 * pos.len() / LEAF_SIZE + 2),
             pos: rounded,
