@@ -81,8 +81,11 @@ pub(crate) trait Passes<V: Point>: Send {
     /// Individual stepping's pair exchange after the last force pass and the new steps
     /// (see [`Exchange`]): for each particle x that is active or touched, `(booked[x], new) =
     /// apply(x, particle x, clock x, its exchange, its state in `fine`)`; the others are left
-    /// as they are. Returns, by group of the pass (so ascending by x), each new state that the
-    /// table must take (the particle has a slot, or the state is not zero).
+    /// as they are. Returns, by group of the pass (so ascending by x), the new states that the
+    /// table must take ([`FineTable::apply`]): one process rewrites a held slot in place
+    /// ([`FineTable::rewrite`]) and returns only the states that take or free a slot; a
+    /// distributed run returns every state of a particle that holds a slot or needs one,
+    /// shared by group, so that every rank applies the same.
     fn exchange(
         &mut self,
         clocks: &PairClocks<'_>,
@@ -1211,7 +1214,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                             let c = &mut gc[k];
                             let (b, new) = apply(x, &mut gp[k], c, &e, &fine.of(c));
                             gb[k] = b;
-                            // alone, a slot is rewritten here; the other ranks must see it
+                            // one process rewrites a held slot here; a distributed run hands it back to share
                             let done = alone && fine.rewrite(c, &new);
                             if !done && (c.slot != NO_SLOT || !new.is_zero()) {
                                 out.push((x as u32, new));
@@ -1285,7 +1288,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                                 let c = &mut gc[k];
                                 let (b, new) = apply(x, &mut gp[k], c, &e, &fine.of(c));
                                 gb[k] = b;
-                                // alone, a slot is rewritten here; the other ranks must see it
+                                // one process rewrites a held slot here; a distributed run hands it back to share
                                 let done = alone && fine.rewrite(c, &new);
                                 if !done && (c.slot != NO_SLOT || !new.is_zero()) {
                                     out.push((x as u32, new));
