@@ -26,7 +26,7 @@ use crate::particles::{Particle, permute};
 use crate::physics::scheme::{DensitySum, Scheme, SchemeVisitor, Smoothing, TimestepFactors};
 use crate::smoothing;
 
-use super::timebins::{Clock, Fine, FineTable, NO_SLOT};
+use super::timebins::{Clock, Fine, FineTable};
 
 /// What the solver asks of a scheme, whatever its type.
 pub(crate) trait Passes<V: Point>: Send {
@@ -83,7 +83,7 @@ pub(crate) trait Passes<V: Point>: Send {
     /// apply(x, particle x, clock x, its exchange, its state in `fine`)`; the others are left
     /// as they are. Returns, by group of the pass (so ascending by x), the new states that the
     /// table must take ([`FineTable::apply`]): one process rewrites a held slot in place
-    /// ([`FineTable::rewrite`]) and returns only the states that take or free a slot; a
+    /// ([`FineTable::settle`]) and returns only the states that take or free a slot; a
     /// distributed run returns every state of a particle that holds a slot or needs one,
     /// shared by group, so that every rank applies the same.
     fn exchange(
@@ -1159,6 +1159,21 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         // (every input is the same on every rank) and the ranks then share them
         let cut = Cut::by(groups, member, false);
         let alone = cut.alone();
+        // a kicked particle's kicks applied to it and its clock, and its new state settled: one
+        // process rewrites a held slot in place, a distributed run hands every state back to share
+        let settle = |x: usize,
+                      p: &mut Particle<V>,
+                      c: &mut Clock<V>,
+                      booked: &mut f64,
+                      e: &mut Exchange<V>,
+                      out: &mut Vec<(u32, Fine<V>)>| {
+            e.seen = scheme.velocity(&nbr[x]);
+            let (b, new) = apply(x, p, c, e, &fine.of(c));
+            *booked = b;
+            if let Some(f) = fine.settle(c, new, alone) {
+                out.push((x as u32, f));
+            }
+        };
         let split = |parts, state, booked| {
             split_groups(parts, groups)
                 .into_par_iter()
@@ -1210,15 +1225,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                                     kick(&mut e, x, y as usize);
                                 }
                             }
-                            e.seen = scheme.velocity(&nbr[x]);
-                            let c = &mut gc[k];
-                            let (b, new) = apply(x, &mut gp[k], c, &e, &fine.of(c));
-                            gb[k] = b;
-                            // one process rewrites a held slot here; a distributed run hands it back to share
-                            let done = alone && fine.rewrite(c, &new);
-                            if !done && (c.slot != NO_SLOT || !new.is_zero()) {
-                                out.push((x as u32, new));
-                            }
+                            settle(x, &mut gp[k], &mut gc[k], &mut gb[k], &mut e, &mut out);
                         }
                         out
                     })
@@ -1284,15 +1291,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                                         }
                                     }
                                 }
-                                e.seen = scheme.velocity(&nbr[x]);
-                                let c = &mut gc[k];
-                                let (b, new) = apply(x, &mut gp[k], c, &e, &fine.of(c));
-                                gb[k] = b;
-                                // one process rewrites a held slot here; a distributed run hands it back to share
-                                let done = alone && fine.rewrite(c, &new);
-                                if !done && (c.slot != NO_SLOT || !new.is_zero()) {
-                                    out.push((x as u32, new));
-                                }
+                                settle(x, &mut gp[k], &mut gc[k], &mut gb[k], &mut e, &mut out);
                             }
                             out
                         },

@@ -226,16 +226,19 @@ impl<V: Vector> FineTable<V> {
         if c.slot == NO_SLOT { Fine::default() } else { self.slots[c.slot as usize].load() }
     }
 
-    /// Rewrites the state of clock `c` in place if it has a slot and `f` is not zero (the pair
-    /// exchange's threads, each on its own particles); false if the table must change instead
-    /// ([`FineTable::apply`]).
+    /// A pair exchange's new state `f` of clock `c`: rewritten in place if `in_place` (the
+    /// exchange's threads, each on its own particles) and `c` holds a slot that `f` keeps;
+    /// otherwise returned if the table must take it ([`FineTable::apply`]: it takes or frees a
+    /// slot, or, not in place, rewrites one); `None` if the table has nothing to do.
     #[inline]
-    pub fn rewrite(&self, c: &Clock<V>, f: &Fine<V>) -> bool {
-        let done = c.slot != NO_SLOT && !f.is_zero();
-        if done {
-            self.slots[c.slot as usize].store(f);
+    pub fn settle(&self, c: &Clock<V>, f: Fine<V>, in_place: bool) -> Option<Fine<V>> {
+        let held = c.slot != NO_SLOT;
+        let zero = f.is_zero();
+        if in_place && held && !zero {
+            self.slots[c.slot as usize].store(&f);
+            return None;
         }
-        done
+        (held || !zero).then_some(f)
     }
 
     /// Sets the state of clock `c`: a zero state gives up its slot, a new nonzero one takes
