@@ -654,6 +654,17 @@ fn cadence(c: &Common) -> Cadence {
 /// A simulation of a scene, made for the run: built from the scene or restored from a checkpoint.
 type Make<'a> = &'a (dyn Fn(&Scene) -> blastwave::Result<Box<dyn Sim>> + Sync);
 
+/// What a scene's thread is handed once every scene is built: its logger and progress bar, or
+/// nothing when another scene was refused or the recording could not be opened.
+type Go = Option<(anyhow::Result<SceneLogger>, ProgressBar)>;
+
+/// How a scene's thread ended: run (its logger and summary), unrun (`None`: refused while
+/// building, which it said on its channel, or stopped because another was), or failed.
+type Ran = anyhow::Result<Option<(SceneLogger, Summary)>>;
+
+/// A scene's run as the summary sees it: its logger and summary, or why it failed.
+type Done = anyhow::Result<(SceneLogger, Summary)>;
+
 /// Runs `scenes` (made by `make`; `inputs` are the scene files no output may be) into one
 /// recording, each with its snapshot and checkpoint.
 fn run_built(
@@ -714,17 +725,6 @@ fn run_built(
     let pools = scenes.iter().map(|_| ScenePool::new(c.threads, scenes.len())).collect::<anyhow::Result<Vec<_>>>()?;
 
     let started = Instant::now();
-    // Building generates the particles and settles h: a scene refused there (a blast with no gas
-    // around it, a layout that cannot be placed) leaves every output untouched. A scene's CPU
-    // time counts its build.
-    let mut sims = Vec::with_capacity(scenes.len());
-    let mut cpu0 = Vec::with_capacity(scenes.len());
-    for (scene, pool) in scenes.iter().zip(&pools) {
-        cpu0.push(pool.cpu_seconds());
-        sims.push(pool.install(|| make(scene))?);
-    }
-    let output = Output::open(scenes, c, compare)?;
-
     let show_progress = !c.quiet && std::io::stderr().is_terminal();
     let multi = MultiProgress::with_draw_target(if show_progress {
         ProgressDrawTarget::stderr()
@@ -735,42 +735,109 @@ fn run_built(
     // Each scene runs on its own OS thread, which hands its work to its pool with `install` and
     // waits outside it: no pool worker ever blocks, so `--threads N` means N computing workers
     // (wrapping the scope itself in `install` parked one worker in `join`, computing with N - 1
-    // and hanging with one thread).
-    let results: Vec<anyhow::Result<(SceneLogger, Summary)>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = scenes
-            .iter()
-            .zip(sims)
-            .zip(snapshots.into_iter().zip(writers))
-            .zip(pools.iter().zip(cpu0))
-            .enumerate()
-            .map(|(k, (((scene, sim), (snap, ckpt)), (pool, cpu0)))| {
-                let bar = multi.add(progress::bar(&scene.name, show_progress));
-                let logger = output.scene_logger(k, scene, c, compare);
-                scope.spawn(move || {
-                    let mut logger = logger?;
-                    let run =
-                        || pool.install(|| run_one(scene, sim, c.max_steps, &mut logger, snap, ckpt, &bar, panic_at));
-                    // a panic (a bug) ends this scene with one error line; the others go on and
-                    // the recording is closed as after any failure
-                    let mut summary =
-                        std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)).unwrap_or_else(|p| {
-                            bar.finish_and_clear();
-                            Err(anyhow::anyhow!(
-                                "internal error in scene '{}': {}",
-                                scene.name,
-                                panic_message(p.as_ref())
-                            ))
-                        })?;
-                    summary.cpu_s = pool.cpu_seconds() - cpu0;
-                    Ok((logger, summary))
+    // and hanging with one thread). A scene is built and run in one `install`, so on one worker:
+    // glibc gives each thread its own arena, and a build on one worker with the run on another
+    // held both arenas' high-water marks (peak RSS of sedov-3d at 56^3, 5 runs each: 114-130,
+    // median 127.9 MB, against 112-114, median 112.9).
+    //
+    // Building generates the particles and settles h. The scenes build at once, and each waits
+    // for the others: a scene refused there (a blast with no gas around it, a layout that cannot
+    // be placed) leaves every output untouched, and the first refused in the scenes' order is the
+    // error. A scene's CPU time counts its build.
+    let ran = std::thread::scope(|scope| -> anyhow::Result<(Vec<Done>, Output)> {
+        let mut built = Vec::with_capacity(scenes.len());
+        let mut go = Vec::with_capacity(scenes.len());
+        let mut handles = Vec::with_capacity(scenes.len());
+        for (((scene, pool), snap), ckpt) in scenes.iter().zip(&pools).zip(snapshots).zip(writers) {
+            let (built_tx, built_rx) = std::sync::mpsc::sync_channel::<anyhow::Result<()>>(1);
+            let (go_tx, go_rx) = std::sync::mpsc::sync_channel::<Go>(1);
+            built.push(built_rx);
+            go.push(go_tx);
+            handles.push(scope.spawn(move || -> Ran {
+                let cpu0 = pool.cpu_seconds();
+                let bar_cell = std::sync::OnceLock::<ProgressBar>::new();
+                let bar = &bar_cell;
+                let job = move || {
+                    pool.install(move || {
+                        let sim = match make(scene) {
+                            Ok(sim) => sim,
+                            Err(e) => {
+                                let _ = built_tx.send(Err(e.into()));
+                                return Ok(None);
+                            }
+                        };
+                        let _ = built_tx.send(Ok(()));
+                        // nothing comes when another scene was refused (or the recording
+                        // could not be opened): this one ends unrun
+                        let Ok(Some((logger, b))) = go_rx.recv() else { return Ok(None) };
+                        let bar = bar.get_or_init(|| b);
+                        let mut logger = logger?;
+                        let summary = run_one(scene, sim, c.max_steps, &mut logger, snap, ckpt, bar, panic_at)?;
+                        Ok(Some((logger, summary)))
+                    })
+                };
+                // a panic (a bug) ends this scene with one error line; the others go on and
+                // the recording is closed as after any failure
+                let ran = std::panic::catch_unwind(std::panic::AssertUnwindSafe(job)).unwrap_or_else(|p| {
+                    if let Some(bar) = bar.get() {
+                        bar.finish_and_clear();
+                    }
+                    Err(anyhow::anyhow!("internal error in scene '{}': {}", scene.name, panic_message(p.as_ref())))
+                });
+                ran.map(|r| {
+                    r.map(|(logger, mut summary)| {
+                        summary.cpu_s = pool.cpu_seconds() - cpu0;
+                        (logger, summary)
+                    })
                 })
-            })
-            .collect();
-        handles
+            }));
+        }
+        let join = |handles: Vec<std::thread::ScopedJoinHandle<'_, Ran>>| -> Vec<Ran> {
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join().unwrap_or_else(|p| Err(anyhow::anyhow!("internal error: {}", panic_message(p.as_ref()))))
+                })
+                .collect()
+        };
+        // a thread that ended before saying (a panic while building) says why when joined
+        let built: Vec<Option<anyhow::Result<()>>> = built.iter().map(|b| b.recv().ok()).collect();
+        let opened =
+            if built.iter().all(|b| matches!(b, Some(Ok(())))) { Some(Output::open(scenes, c, compare)) } else { None };
+        let output = match opened {
+            Some(Ok(output)) => output,
+            refused => {
+                drop(go);
+                let ran = join(handles);
+                if let Some(Err(e)) = refused {
+                    return Err(e);
+                }
+                for (b, r) in built.into_iter().zip(ran) {
+                    match b {
+                        Some(Err(e)) => return Err(e),
+                        None => {
+                            return Err(r
+                                .err()
+                                .unwrap_or_else(|| anyhow::anyhow!("internal error: a scene ended unbuilt")));
+                        }
+                        Some(Ok(())) => {}
+                    }
+                }
+                unreachable!("a scene was refused or the recording failed to open");
+            }
+        };
+        for (k, (scene, go)) in scenes.iter().zip(go).enumerate() {
+            let bar = multi.add(progress::bar(&scene.name, show_progress));
+            // a scene that ended already (it cannot: each waits for this) just drops its start
+            let _ = go.send(Some((output.scene_logger(k, scene, c, compare), bar)));
+        }
+        let ran = join(handles)
             .into_iter()
-            .map(|h| h.join().unwrap_or_else(|p| Err(anyhow::anyhow!("internal error: {}", panic_message(p.as_ref())))))
-            .collect()
+            .map(|r| r.and_then(|r| r.ok_or_else(|| anyhow::anyhow!("internal error: a scene ended unrun"))))
+            .collect();
+        Ok((ran, output))
     });
+    let (results, output) = ran?;
     let wall = started.elapsed().as_secs_f64();
     // Every scene has finished: the shared box and colour ranges are final, so the last frames
     // are drawn again where they moved (compare ends with every view at one scale).
