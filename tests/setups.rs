@@ -166,6 +166,32 @@ fn compare_applies_set_to_every_scene_and_at_to_its_own() {
     assert_ne!(a.lines().nth(2), b.lines().nth(2));
 }
 
+/// The scenes of a comparison build side by side, each on its own pool's worker, and wait for one
+/// another: one refused while building (a blast with no gas within its support) stops them all
+/// before any output is written, and the first refused in the scenes' order is the error.
+#[test]
+fn compare_with_a_scene_refused_while_building_writes_nothing() {
+    let base = tmp("refused.csv");
+    let snap = base.to_str().expect("path");
+    let far2 = "sedov-2d@blast.center=[9.0,9.0]";
+    let far3 = "sedov-3d@blast.center=[9.0,9.0,9.0]";
+    for (args, named) in [
+        (vec!["compare", "sod-1d", far2], "sedov-2d[blast.center=[9.0,9.0]]"),
+        (vec!["compare", far2, "sod-1d", far3, "--particles", "4096"], "sedov-2d[blast.center=[9.0,9.0]]"),
+        (vec!["compare", "sod-1d", far3, far2, "--particles", "4096"], "sedov-3d[blast.center=[9.0,9.0,9.0]]"),
+    ] {
+        let mut all = args.clone();
+        all.extend(["--headless", "--snapshot", snap, "--t-end", "0.001"]);
+        refused(&all, &[named, "no gas within the kernel support"]);
+        let left: Vec<_> = std::fs::read_dir(base.parent().expect("dir"))
+            .expect("tmp dir")
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().starts_with("refused"))
+            .collect();
+        assert!(left.is_empty(), "{args:?}: no snapshot of any scene: {left:?}");
+    }
+}
+
 #[test]
 fn verify_takes_set() {
     let o = blastwave(&["verify", "gas-ball-1d", "--resolution", "100", "--set", "physics.hfact=1.3"]);
