@@ -737,8 +737,8 @@ fn run_built(
     // (wrapping the scope itself in `install` parked one worker in `join`, computing with N - 1
     // and hanging with one thread). A scene is built and run in one `install`, so on one worker:
     // glibc gives each thread its own arena, and a build on one worker with the run on another
-    // held both arenas' high-water marks (peak RSS of sedov-3d at 56^3, 5 runs each: 114-130,
-    // median 127.9 MB, against 112-114, median 112.9).
+    // held both arenas' high-water marks (peak RSS of sedov-3d at 56^3, 10 runs each: 113.6-130.0,
+    // median 127.5 MB, against 111.9-114.3, median 113.4).
     //
     // Building generates the particles and settles h. The scenes build at once, and each waits
     // for the others: a scene refused there (a blast with no gas around it, a layout that cannot
