@@ -1227,6 +1227,8 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                             }
                             settle(x, &mut gp[k], &mut gc[k], &mut gb[k], &mut e, &mut out);
                         }
+                        // every group's states are held together until the table takes them
+                        out.shrink_to_fit();
                         out
                     })
                     .collect();
@@ -1293,6 +1295,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                                 }
                                 settle(x, &mut gp[k], &mut gc[k], &mut gb[k], &mut e, &mut out);
                             }
+                            out.shrink_to_fit();
                             out
                         },
                     )
