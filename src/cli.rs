@@ -801,29 +801,28 @@ fn run_built(
                 .collect()
         };
         // a thread that ended before saying (a panic while building) says why when joined
-        let built: Vec<Option<anyhow::Result<()>>> = built.iter().map(|b| b.recv().ok()).collect();
-        let opened =
-            if built.iter().all(|b| matches!(b, Some(Ok(())))) { Some(Output::open(scenes, c, compare)) } else { None };
+        let mut built: Vec<Option<anyhow::Result<()>>> = built.iter().map(|b| b.recv().ok()).collect();
+        let refused = built.iter().position(|b| !matches!(b, Some(Ok(()))));
+        // the recording opens only once every scene is built; `None`: a scene was refused
+        let opened = match refused {
+            None => Output::open(scenes, c, compare).map_err(Some),
+            Some(_) => Err(None),
+        };
         let output = match opened {
-            Some(Ok(output)) => output,
-            refused => {
+            Ok(output) => output,
+            Err(open_failed) => {
                 drop(go);
-                let ran = join(handles);
-                if let Some(Err(e)) = refused {
-                    return Err(e);
-                }
-                for (b, r) in built.into_iter().zip(ran) {
-                    match b {
-                        Some(Err(e)) => return Err(e),
-                        None => {
-                            return Err(r
-                                .err()
-                                .unwrap_or_else(|| anyhow::anyhow!("internal error: a scene ended unbuilt")));
-                        }
-                        Some(Ok(())) => {}
+                let mut ran = join(handles);
+                return Err(open_failed.unwrap_or_else(|| {
+                    let k = refused.expect("no recording error without a refused scene");
+                    match built.swap_remove(k) {
+                        Some(Err(e)) => e,
+                        _ => ran
+                            .swap_remove(k)
+                            .err()
+                            .unwrap_or_else(|| anyhow::anyhow!("internal error: a scene ended unbuilt")),
                     }
-                }
-                unreachable!("a scene was refused or the recording failed to open");
+                }));
             }
         };
         for (k, (scene, go)) in scenes.iter().zip(go).enumerate() {
