@@ -87,7 +87,9 @@ fn a_barotropic_seed_scene_resumes_bitwise() {
 #[test]
 fn a_modern_sedov_scene_resumes_bitwise_with_global_steps() {
     resumed_equals_straight(&scene("sedov-2d", Some(400)), 9);
-    resumed_equals_straight(&scene("sedov-3d", Some(512)), 6);
+    resumed_equals_straight(&common::free_sedov_3d().with_particles(512).expect("rescale"), 6);
+    // the preset itself: a periodic box (its smallest, 18^3)
+    resumed_equals_straight(&scene("sedov-3d", Some(5832)), 4);
 }
 
 #[test]

@@ -117,7 +117,9 @@ fn modern_presets_bitwise_unchanged_by_the_scheme_seam() {
         ("sedov-3d", 1000, 20, 0x6d22_518f_3f8a_1199),
     ];
     for (name, n, steps, want) in cases {
-        let mut scene = preset(name).expect("preset").with_particles(n).expect("rescale");
+        // sedov-3d pinned before it moved into a periodic box
+        let base = if name == "sedov-3d" { common::free_sedov_3d() } else { preset(name).expect("preset") };
+        let mut scene = base.with_particles(n).expect("rescale");
         // pinned before the presets moved to individual stepping
         scene.physics.stepping = Stepping::Global;
         let buf = common::run_snapshot(&scene, &RunOptions { max_steps: Some(steps), ..Default::default() });

@@ -97,7 +97,7 @@ fn individual_steps_in_2d_give_the_bits_of_one_process() {
 
 #[test]
 fn individual_steps_in_3d_give_the_bits_of_one_process() {
-    same_bits_on("sedov-3d", &["run", "sedov-3d", "--particles", "4096", "--max-steps", "12"], &[2, 3, 4]);
+    same_bits_on("sedov-3d", &["run", "sedov-3d", "--particles", "5832", "--max-steps", "12"], &[2, 3, 4]);
 }
 
 #[test]
@@ -136,7 +136,7 @@ fn what_is_not_distributed_is_refused_with_exit_2() {
 fn a_checkpoint_written_on_2_ranks_resumes_on_3_bitwise() {
     let (straight, resumed, ckpt) = (common::tmp("straight.csv"), common::tmp("resumed.csv"), common::tmp("run.ckpt"));
     let p = |p: &PathBuf| p.to_str().expect("path").to_string();
-    let base = ["run", "sedov-3d", "--particles", "4096", "--headless"];
+    let base = ["run", "sedov-3d", "--particles", "5832", "--headless"];
     let o = alone(&[&base[..], &["--max-steps", "16", "--snapshot", &p(&straight)]].concat());
     assert!(o.status.success(), "alone: {}", stderr(&o));
     let o =

@@ -185,7 +185,8 @@ fn assert_bitwise(scene: &Scene, steps: u64) {
 fn periodic_runs_are_bitwise_identical_across_searches_and_threads() {
     // individual steps keep the neighbour index between builds while the flow wraps particles
     // across the faces: the index must stay a superset (brute force keeps none)
-    let mut flow = lattice("sedov-2d", 0.0, 1.0, true);
+    // (18 a side: a blast's box must be 7.25 supports wide)
+    let mut flow = lattice("sedov-2d", 0.0, 1.125, true);
     flow.regions[0].velocity = vec![1.3, -0.7];
     flow.blast = Some(blastwave::scene::Blast { energy: 0.2, center: vec![0.95, 0.5], width: None, measured: None });
     flow.t_end = 0.3;
@@ -208,7 +209,7 @@ fn periodic_runs_are_bitwise_identical_across_searches_and_threads() {
 #[test]
 fn periodic_sedov_conserves_momentum_to_round_off_within_the_verify_bounds() {
     let periodic = Override::parse("boundary.kind=periodic").expect("override");
-    for (name, n) in [("sedov-2d", 2025u64), ("sedov-3d", 4096)] {
+    for (name, n) in [("sedov-2d", 2025u64), ("sedov-3d", 5832)] {
         let case = verify::case(name).expect("case");
         let o = verify::run_case(case, Some(n), std::slice::from_ref(&periodic), &RunOptions::default());
         eprintln!("{}", verify::table_row(&o));
@@ -251,17 +252,21 @@ fn a_bad_periodic_box_is_refused_with_the_condition_that_failed() {
     assert!(matches!(p.domain::<DVec2>(), Domain::Periodic(_)));
 }
 
-/// A blast in a box a few supports wide: the hot gas's supports grow until a group's search
-/// reaches half the box, where the nearest copy of a neighbour is no longer the only one within
-/// reach; the run stops there (exit 3 from the command line) naming the particle of largest h,
-/// instead of going on with a neighbour missed or summed twice.
+/// A cloud released in a box four times its width: the supports at its thinning edge grow until
+/// a group's search reaches half the box, where the nearest copy of a neighbour is no longer
+/// the only one within reach; the run stops there (exit 3 from the command line) naming the
+/// particle of largest h, instead of going on with a neighbour missed or summed twice. (A blast
+/// in a fixed box under 7.25 supports, which would do the same, is refused before it runs.)
 #[test]
 fn a_search_reaching_half_the_box_stops_the_run_naming_the_widest_particle() {
-    let periodic = Override::parse("boundary.kind=periodic").expect("override");
-    let scene = blastwave::scene::overrides::apply(&preset("sedov-2d").expect("preset"), &[periodic])
+    let sets = ["boundary.kind=periodic", "boundary.lo=[-1.0,-1.0]", "boundary.hi=[1.0,1.0]"];
+    let sets: Vec<Override> = sets.iter().map(|s| Override::parse(s).expect("override")).collect();
+    let scene = blastwave::scene::overrides::apply(&preset("square-2d").expect("preset"), &sets).expect("periodic");
+    let blast = blastwave::scene::overrides::apply(&preset("sedov-2d").expect("preset"), &sets[..1])
         .expect("periodic")
-        .with_particles(144)
-        .expect("144 particles");
+        .with_particles(17 * 17)
+        .expect_err("a blast in a box of 7.08 supports");
+    assert!(blast.to_string().contains("too small for a blast"), "{blast}");
     let mut sim = Simulation::<DVec2>::new(&scene, &RunOptions::default()).expect("a box wide enough to start");
     let mut stopped = None;
     while !sim.finished() {

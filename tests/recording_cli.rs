@@ -220,7 +220,7 @@ fn a_blast_records_its_shock_radius_slice_and_map_and_says_so_at_the_end() {
             "run",
             "sedov-3d",
             "--particles",
-            "1000",
+            "5832",
             "--max-steps",
             "4",
             "--map-every",

@@ -329,7 +329,7 @@ fn a_periodic_box_is_drawn_once_and_free_space_draws_none() {
         ("box-1d", 1, boxed("sod-1d")),
         ("box-2d", 2, boxed("sedov-2d")),
         ("box-3d", 3, boxed("sedov-3d")),
-        ("free-3d", 3, blastwave::scene::presets::preset("sedov-3d").expect("preset").to_toml()),
+        ("free-3d", 3, blastwave::scene::presets::preset("sedov-3d-glass").expect("preset").to_toml()),
     ];
     let layout = blueprint::compare(&scenes.each_ref().map(|(name, dim, _)| (*name, *dim)));
     let recorder = Recorder::open(&Sink::Save(path.clone()), &layout).expect("recording test");

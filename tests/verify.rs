@@ -16,6 +16,8 @@ fn test_particles(case: &str) -> u64 {
         "gas-ball-2d" => 1250,
         "gas-ball-3d" => 2500,
         "sedov-2d" => 2025,
+        // its periodic box needs 18^3 (`fewest_particles`)
+        "sedov-3d" => 5832,
         _ => 1331,
     }
 }
@@ -58,7 +60,13 @@ fn blastwave(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn verify_json_lists_all_seven_cases_with_the_contract_keys() {
-    let names: Vec<&str> = CASES.iter().map(|c| c.name).filter(|&n| n != UNRESOLVED_AT_TEST_SIZE).collect();
+    // every case that runs at 1000 particles (sedov-3d's periodic box needs 18^3: the next test)
+    let names: Vec<&str> = CASES
+        .iter()
+        .filter(|c| c.fewest_particles <= 1000 && c.name != UNRESOLVED_AT_TEST_SIZE)
+        .map(|c| c.name)
+        .collect();
+    assert_eq!(names.len(), CASES.len() - 2);
     let mut args = vec!["verify"];
     args.extend(&names);
     args.extend(["--json", "--resolution", "1000"]);
@@ -92,6 +100,18 @@ fn verify_json_lists_all_seven_cases_with_the_contract_keys() {
     }
     assert_eq!(cases, names);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn verify_under_a_cases_fewest_particles_fails_and_says_why() {
+    let out = blastwave(&["verify", "sedov-3d", "--resolution", "1000", "--json"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let v: serde_json::Value = serde_json::from_str(text.trim()).expect("one JSON line");
+    assert_eq!(v["case"], "sedov-3d", "{text}");
+    assert_eq!(v["pass"], serde_json::Value::Bool(false), "{text}");
+    assert_ne!(out.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("too small for a blast") && err.contains("5832"), "{err}");
 }
 
 #[test]

@@ -21,7 +21,7 @@ pub fn resolutions(case: &Case, quick: bool) -> Vec<u64> {
         (true, _) => (3, 0.25),
         (false, _) => (4, 1.0),
     };
-    verify::convergence_counts(case.dim, n_ref * fraction, levels)
+    case.ladder(n_ref * fraction, levels)
 }
 
 /// Columns of `work-precision.csv` (the first eight are the contract's, DESIGN 10).

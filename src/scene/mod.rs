@@ -88,6 +88,16 @@ impl Boundary {
 
 pub use crate::domain::PERIODIC_MIN_SUPPORTS;
 
+/// A fixed periodic box with a blast in it must be at least this many initial kernel supports
+/// wide: the blast empties its core, and the core's smoothing lengths grow until a search would
+/// reach half the box. Measured on the Sedov presets to t = 0.1 (hfact 1.2, so 18 spacings are
+/// 7.5 supports and 17 are 7.08): in 3D 12^3 to 15^3 and 17^3 stop (t = 0.028 to 0.081: an odd
+/// lattice has a particle at the centre, which takes the largest share of the deposit), 16^3,
+/// 18^3 to 21^3, 23^3, 24^3, 25^3, 27^3, 32^3 and 33^3 run; in 2D 16^2 and 17^2 stop, 18^2,
+/// 19^2, 20^2 and 25^2 run. A box that grows with its blast (`[growth]`) keeps the blast small
+/// against the box and needs only [`PERIODIC_MIN_SUPPORTS`].
+pub const PERIODIC_BLAST_MIN_SUPPORTS: f64 = 7.25;
+
 /// A point blast: `energy` added as internal energy to the particles around `center`, weighted
 /// by the kernel W(|r - center|, width h_c) with h_c the h of the particle nearest the centre.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -447,7 +457,8 @@ impl Scene {
     }
 
     /// The checks of a periodic box: finite, hi > lo, every region (so every particle) and the
-    /// blast inside it, and at least [`PERIODIC_MIN_SUPPORTS`] initial supports wide.
+    /// blast inside it, and at least [`PERIODIC_MIN_SUPPORTS`] initial supports wide
+    /// ([`PERIODIC_BLAST_MIN_SUPPORTS`] with a blast in a box that does not grow).
     fn check_boundary(&self) -> Checked {
         let Some((lo, hi)) = self.periodic_box() else { return Ok(()) };
         let Boundary::Periodic { lo: given_lo, hi: given_hi } = &self.boundary else { return Ok(()) };
@@ -490,7 +501,15 @@ impl Scene {
             format!(
                 "is too small for its particles: its shortest edge {shortest:.4e} is less than {PERIODIC_MIN_SUPPORTS} kernel supports ({widest:.4e} each at the start): a group's search would meet two copies of one neighbour"
             )
-        })
+        })?;
+        if self.blast.is_some() && self.growth.is_none() {
+            check(shortest >= PERIODIC_BLAST_MIN_SUPPORTS * widest, "", || {
+                format!(
+                    "is too small for a blast in it: its shortest edge {shortest:.4e} is less than {PERIODIC_BLAST_MIN_SUPPORTS} kernel supports ({widest:.4e} each at the start), and a blast empties its core, whose smoothing lengths grow until a search would reach half the box (18 particles a side at hfact 1.2: sedov-3d needs at least 18^3 = 5832); use more particles, or a free box (--set boundary.kind=free)"
+                )
+            })?;
+        }
+        Ok(())
     }
 }
 

@@ -19,7 +19,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("vacuum-1d", "planar release of uniform gas into vacuum: a rarefaction fan with an exact solution"),
     ("sod-1d", "Sod's shock tube (ideal gas): shock, contact and rarefaction against the exact Riemann solution"),
     ("sedov-2d", "Sedov–Taylor blast in 2D: energy 1 at the centre of a uniform gas; exact self-similar solution"),
-    ("sedov-3d", "Sedov–Taylor blast in 3D on a 32^3 lattice; exact shock radius 0.4585 at t = 0.1"),
+    ("sedov-3d", "Sedov–Taylor blast in 3D on a 32^3 lattice in a periodic box; exact shock radius 0.4585 at t = 0.1"),
     (
         "gas-ellipse-2d",
         "Dyson's exact asymmetric explosion: a polytropic ellipse (1 x 0.5) that ends elongated the other way",
@@ -28,7 +28,7 @@ pub const PRESETS: &[(&str, &str)] = &[
         "gas-ellipsoid-3d",
         "Dyson's exact asymmetric explosion in 3D: a polytropic ellipsoid with semi-axes 1, 0.75, 0.5",
     ),
-    ("sedov-3d-glass", "sedov-3d on a relaxed glass instead of the lattice (the peers' Sedov initial conditions)"),
+    ("sedov-3d-glass", "Sedov–Taylor blast in 3D on a relaxed 32^3 glass in a free unit box (the peers' Sedov initial conditions)"),
     ("trinity-3d", "the 1945 Trinity test in SI units: 20 kt in air, against Taylor's measured fireball radii"),
 ];
 
@@ -105,6 +105,25 @@ fn sedov(dim: usize, spacing: f64) -> Scene {
     // sL1 0.0646, total-energy change 2e-13 (booked to u +1.06e-3) against -1.6e-3 global
     s.physics.stepping = Stepping::Individual { dt_max: None };
     s.blast = Some(Blast { energy: 1.0, center: vec![0.0; dim], width: None, measured: None });
+    s
+}
+
+/// sedov-3d: the blast of [`sedov`] in a periodic unit box (as SWIFT's and Phantom's Sedov tests),
+/// with a little less conductivity and a narrower deposit. Measured with `examples/shock_errors`
+/// at t = 0.05 (sL1 = mean |rho - rho_exact| / 4 over r < 0.5, shock radius from the density
+/// peak): the free box of [`sedov`] gives 32^3 0.0646 / -2.05%, 56^3 0.0626 / -0.99%; in the
+/// free box the faces lie inside r < 0.5 and their particles lack neighbours, so the periodic
+/// box alone gives 0.0635 / -2.05%, 0.0623 / -0.99%; conductivity trades sL1 for the shock
+/// (56^3, width 1.1: alpha_u 0.4 0.0587 / -1.31%, 0.5 0.0620 / -1.03%, 0.7 0.0667 / -0.66%)
+/// and a narrower deposit moves the shock out, so together, alpha_u 0.45 and width 0.8:
+/// 32^3 0.0640 / -1.98%, 56^3 0.0612 / -0.94% (issue 9's bounds: 0.065 / 2%, 0.062 / 1%).
+/// The box must be at least [`super::PERIODIC_BLAST_MIN_SUPPORTS`] supports wide (18^3 particles).
+fn sedov_3d() -> Scene {
+    let mut s = sedov(3, 1.0 / 32.0);
+    s.physics = modern_physics(5.0 / 3.0, 0.45);
+    s.physics.stepping = Stepping::Individual { dt_max: None };
+    s.blast.as_mut().expect("sedov has a blast").width = Some(0.8);
+    s.boundary = super::Boundary::Periodic { lo: Vec::new(), hi: Vec::new() };
     s
 }
 
@@ -276,7 +295,7 @@ pub fn preset(name: &str) -> Option<Scene> {
         "gas-ball-3d" => gas_ball(3, 0.06),
         "sod-1d" => sod(1.0 / 640.0),
         "sedov-2d" => sedov(2, 1.0 / 128.0),
-        "sedov-3d" => sedov(3, 1.0 / 32.0),
+        "sedov-3d" => sedov_3d(),
         "gas-ellipse-2d" => dyson(name, &[1.0, 0.5], ELLIPSE_2D_SPACING, ELLIPSE_2D_HFACT),
         "gas-ellipsoid-3d" => dyson(name, &[1.0, 0.75, 0.5], ELLIPSOID_3D_SPACING, ELLIPSOID_3D_HFACT),
         "sedov-3d-glass" => {

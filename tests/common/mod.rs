@@ -50,6 +50,21 @@ pub const CONTRACT_STATS: [&str; 12] = [
     "stats/front_radius",
 ];
 
+/// sedov-3d as it was before stop 41 moved it into a periodic box: a free unit box,
+/// conductivity 0.5 and the deposit over the central particle's h. The tests that run a 3D
+/// blast at the small counts a periodic blast refuses (under 16^3), and the hashes pinned
+/// before, use it.
+pub fn free_sedov_3d() -> Scene {
+    let mut s = blastwave::scene::presets::preset("sedov-3d").expect("preset");
+    s.boundary = blastwave::scene::Boundary::Free;
+    s.blast.as_mut().expect("a blast").width = None;
+    match &mut s.physics.scheme {
+        blastwave::physics::SchemeSpec::Modern(p) => p.conductivity = 0.5,
+        other => panic!("sedov-3d's scheme is modern, not {other:?}"),
+    }
+    s
+}
+
 /// Runs `scene` to its end (or `opts.max_steps`) and returns the CSV snapshot bytes.
 pub fn run_snapshot(scene: &Scene, opts: &RunOptions) -> Vec<u8> {
     let mut sim = build(scene, opts).expect("build");
