@@ -179,7 +179,10 @@ fn compare_with_a_scene_refused_while_building_writes_nothing() {
     for (args, named) in [
         (vec!["compare", "sod-1d", far2], "sedov-2d[blast.center=[9.0,9.0]]"),
         (vec!["compare", far2, "sod-1d", far3, "--particles", "4096"], "sedov-2d[blast.center=[9.0,9.0]]"),
-        (vec!["compare", "sod-1d", far3, far2, "--particles", "4096"], "sedov-3d[boundary.kind=free,blast.center=[9.0,9.0,9.0]]"),
+        (
+            vec!["compare", "sod-1d", far3, far2, "--particles", "4096"],
+            "sedov-3d[boundary.kind=free,blast.center=[9.0,9.0,9.0]]",
+        ),
     ] {
         let mut all = args.clone();
         all.extend(["--headless", "--snapshot", snap, "--t-end", "0.001"]);

@@ -28,7 +28,10 @@ pub const PRESETS: &[(&str, &str)] = &[
         "gas-ellipsoid-3d",
         "Dyson's exact asymmetric explosion in 3D: a polytropic ellipsoid with semi-axes 1, 0.75, 0.5",
     ),
-    ("sedov-3d-glass", "Sedov–Taylor blast in 3D on a relaxed 32^3 glass in a free unit box (the peers' Sedov initial conditions)"),
+    (
+        "sedov-3d-glass",
+        "Sedov–Taylor blast in 3D on a relaxed 32^3 glass in a free unit box (the peers' Sedov initial conditions)",
+    ),
     ("trinity-3d", "the 1945 Trinity test in SI units: 20 kt in air, against Taylor's measured fireball radii"),
 ];
 

@@ -176,10 +176,7 @@ pub fn convergence(case: &Case, finest: Option<u64>, overrides: &[Override], opt
         return vec![run_case(case, finest, overrides, opts)];
     };
     let top = finest.map(|n| n as f64).unwrap_or(n_ref);
-    case.ladder(top, CONVERGENCE_LEVELS)
-        .into_iter()
-        .map(|n| run_case(case, Some(n), overrides, opts))
-        .collect()
+    case.ladder(top, CONVERGENCE_LEVELS).into_iter().map(|n| run_case(case, Some(n), overrides, opts)).collect()
 }
 
 /// The observed orders of `runs` (one case, several resolutions).
