@@ -13,7 +13,10 @@ use crate::verify::{self, Case, Outcome};
 
 /// Resolutions of a case: `levels` particle counts, the spacing shrinking by
 /// [`verify::CONVERGENCE_SPACING_RATIO`] a level, the finest at `top_fraction` of the preset's
-/// count (1D cases are cheap: their finest is the preset's own).
+/// count (1D cases are cheap: their finest is the preset's own). Levels under the case's
+/// [`Case::fewest_particles`] are left out (sedov-3d: 11,585 and 32,768 of the full bench's
+/// four, 8192 of the quick one's three), so that the bench's cost stays what it was; `verify
+/// --convergence`, which needs its four levels for the orders, moves its ladder finer instead.
 pub fn resolutions(case: &Case, quick: bool) -> Vec<u64> {
     let Some(n_ref) = case.reference_particles() else { return Vec::new() };
     let (levels, fraction) = match (quick, case.dim) {
@@ -21,7 +24,10 @@ pub fn resolutions(case: &Case, quick: bool) -> Vec<u64> {
         (true, _) => (3, 0.25),
         (false, _) => (4, 1.0),
     };
-    case.ladder(n_ref * fraction, levels)
+    verify::convergence_counts(case.dim, n_ref * fraction, levels)
+        .into_iter()
+        .filter(|&n| n >= case.fewest_particles)
+        .collect()
 }
 
 /// Columns of `work-precision.csv` (the first eight are the contract's, DESIGN 10).
@@ -194,4 +200,23 @@ pub(crate) fn write_table(path: &Path, columns: &[&str], lines: impl Iterator<It
         text.push('\n');
     }
     std::fs::write(path, text).map_err(|e| Error::Io { context: format!("writing {}", path.display()), source: e })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resolutions_leave_out_the_counts_a_case_refuses() {
+        let sedov = verify::case("sedov-3d").expect("case");
+        assert_eq!(resolutions(sedov, false), [11585, 32768]);
+        assert_eq!(resolutions(sedov, true), [8192]);
+        for n in resolutions(sedov, false) {
+            sedov.scene(Some(n)).expect("runs");
+        }
+        // a case without a floor keeps every level
+        let ball = verify::case("gas-ball-3d").expect("case");
+        assert_eq!(resolutions(ball, false).len(), 4);
+        assert_eq!(resolutions(ball, true).len(), 3);
+    }
 }
