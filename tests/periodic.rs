@@ -252,7 +252,7 @@ fn a_bad_periodic_box_is_refused_with_the_condition_that_failed() {
     assert!(matches!(p.domain::<DVec2>(), Domain::Periodic(_)));
 }
 
-/// A cloud released in a box four times its width: the supports at its thinning edge grow until
+/// A cloud released in a box twice its width: the supports at its thinning edge grow until
 /// a group's search reaches half the box, where the nearest copy of a neighbour is no longer
 /// the only one within reach; the run stops there (exit 3 from the command line) naming the
 /// particle of largest h, instead of going on with a neighbour missed or summed twice. (A blast

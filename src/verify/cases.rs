@@ -70,8 +70,8 @@ pub struct Case {
     pub orders: Orders,
     /// Fewest particles the preset runs with (1: any count): a blast in a fixed periodic box
     /// needs [`crate::scene::PERIODIC_BLAST_MIN_SUPPORTS`] initial supports a side, 18^3 at
-    /// hfact 1.2 (a unit test checks the preset against it). Studies ([`Case::ladder`]) start
-    /// no coarser.
+    /// hfact 1.2 (a unit test checks the preset against it). `verify --convergence`
+    /// ([`Case::ladder`]) starts no coarser; `bench` leaves the coarser levels out.
     pub fewest_particles: u64,
 }
 
@@ -180,10 +180,11 @@ pub const CASES: &[Case] = &[
     // -1.6e-3 (the free box, global steps). Orders: +0.10, -0.07, +0.42, -0.24: from 11^3 to
     // 32^3 the L1 errors do not converge. In the periodic box with individual steps (stop 41,
     // 138 steps): 0.146, 0.275, -1.91%, +1.3e-13; `--convergence` (18^3 to 51^3, its ladder
-    // moved finer): orders +0.15, +0.11, +0.80, and the energy at round-off. The post-shock shell (90% of the swept mass within about 0.1 R_s of the shock)
-    // is about 1.2 h thick at 32^3, so every resolution here smears it over the kernel and the
-    // peak density reaches about 1.9 of the exact 4: the errors are those of an unresolved
-    // shell, and their bounds do not scale.
+    // moved finer): orders +0.15, +0.11, +0.80, and the energy at round-off. The post-shock
+    // shell (90% of the swept mass within about 0.1 R_s of the shock) is about 1.2 h thick at
+    // 32^3, so every resolution here smears it over the kernel and the peak density reaches
+    // about 1.9 of the exact 4: the errors are those of an unresolved shell, and their bounds
+    // do not scale.
     Case {
         name: "sedov-3d",
         dim: 3,

@@ -52,7 +52,7 @@ pub const CONTRACT_STATS: [&str; 12] = [
 
 /// sedov-3d as it was before stop 41 moved it into a periodic box: a free unit box,
 /// conductivity 0.5 and the deposit over the central particle's h. The tests that run a 3D
-/// blast at the small counts a periodic blast refuses (under 16^3), and the hashes pinned
+/// blast at the small counts a periodic blast refuses (under 18^3), and the hashes pinned
 /// before, use it.
 pub fn free_sedov_3d() -> Scene {
     let mut s = blastwave::scene::presets::preset("sedov-3d").expect("preset");
