@@ -16,7 +16,7 @@ fn test_particles(case: &str) -> u64 {
         "gas-ball-2d" => 1250,
         "gas-ball-3d" => 2500,
         "sedov-2d" => 2025,
-        // its periodic box needs 18^3 (`fewest_particles`)
+        // its periodic box needs 18^3 (`Case::fewest_particles`)
         "sedov-3d" => 5832,
         _ => 1331,
     }
@@ -63,7 +63,7 @@ fn verify_json_lists_all_seven_cases_with_the_contract_keys() {
     // every case that runs at 1000 particles (sedov-3d's periodic box needs 18^3: the next test)
     let names: Vec<&str> = CASES
         .iter()
-        .filter(|c| c.fewest_particles <= 1000 && c.name != UNRESOLVED_AT_TEST_SIZE)
+        .filter(|c| c.fewest_particles() <= 1000 && c.name != UNRESOLVED_AT_TEST_SIZE)
         .map(|c| c.name)
         .collect();
     assert_eq!(names.len(), CASES.len() - 2);

@@ -24,10 +24,8 @@ pub fn resolutions(case: &Case, quick: bool) -> Vec<u64> {
         (true, _) => (3, 0.25),
         (false, _) => (4, 1.0),
     };
-    verify::convergence_counts(case.dim, n_ref * fraction, levels)
-        .into_iter()
-        .filter(|&n| n >= case.fewest_particles)
-        .collect()
+    let fewest = case.fewest_particles();
+    verify::convergence_counts(case.dim, n_ref * fraction, levels).into_iter().filter(|&n| n >= fewest).collect()
 }
 
 /// Columns of `work-precision.csv` (the first eight are the contract's, DESIGN 10).

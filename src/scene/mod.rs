@@ -502,14 +502,26 @@ impl Scene {
                 "is too small for its particles: its shortest edge {shortest:.4e} is less than {PERIODIC_MIN_SUPPORTS} kernel supports ({widest:.4e} each at the start): a group's search would meet two copies of one neighbour"
             )
         })?;
-        if self.blast.is_some() && self.growth.is_none() {
+        if let Some(side) = self.blast_box_side() {
             check(shortest >= PERIODIC_BLAST_MIN_SUPPORTS * widest, "", || {
+                let d = self.dim as i32;
                 format!(
-                    "is too small for a blast in it: its shortest edge {shortest:.4e} is less than {PERIODIC_BLAST_MIN_SUPPORTS} kernel supports ({widest:.4e} each at the start), and a blast empties its core, whose smoothing lengths grow until a search would reach half the box (18 particles a side at hfact 1.2: sedov-3d needs at least 18^3 = 5832); use more particles, or a free box (--set boundary.kind=free)"
+                    "is too small for a blast in it: its shortest edge {shortest:.4e} is less than {PERIODIC_BLAST_MIN_SUPPORTS} kernel supports ({widest:.4e} each at the start), and a blast empties its core, whose smoothing lengths grow until a search would reach half the box (at least {side} lattice spacings a side: {side}^{d} = {} particles for a lattice filling the box); use more particles, or a free box (--set boundary.kind=free)",
+                    side.pow(d as u32)
                 )
             })?;
         }
         Ok(())
+    }
+
+    /// Lattice spacings a side that a fixed periodic box with a blast in it needs:
+    /// [`PERIODIC_BLAST_MIN_SUPPORTS`] initial supports at this scene's kernel and hfact (18 at
+    /// M4 and hfact 1.2); `None` for any other scene (free space, no blast, a growing box).
+    pub fn blast_box_side(&self) -> Option<u64> {
+        let fixed_box = self.periodic_box().is_some() && self.growth.is_none();
+        let (support, _) = kernel_support(self.physics.kernel);
+        (fixed_box && self.blast.is_some())
+            .then(|| (PERIODIC_BLAST_MIN_SUPPORTS * support * self.hfact()).ceil() as u64)
     }
 }
 

@@ -91,15 +91,16 @@ pub fn modern_physics(gamma: f64, conductivity: f64) -> Physics {
 /// Ambient pressure of the Sedov scenes: negligible against the blast (P_shock ~ 1 at t = 0.1).
 const SEDOV_AMBIENT_PRESSURE: f64 = 1e-6;
 
-fn sedov(dim: usize, spacing: f64) -> Scene {
+fn sedov(dim: usize, spacing: f64, conductivity: f64) -> Scene {
     let gamma = 5.0 / 3.0;
     let mut r = region(Shape::Box { min: vec![-0.5; dim], max: vec![0.5; dim] }, Layout::Lattice { spacing }, 1.0);
     r.pressure = Some(SEDOV_AMBIENT_PRESSURE);
     let mut s = scene(&format!("sedov-{dim}d"), dim, 0.1, vec![r], Some(ExactSpec::Sedov { energy: 1.0, rho0: 1.0 }));
-    // half the conductivity of the shock tube: the blast's hot core diffuses less into the shell.
-    // Measured on sedov-3d (32^3, t = 0.05): sL1 0.0732 at alpha_u = 1, 0.0660 at 0.5 (SWIFT:
-    // 0.071), density peak -0.7% and -3.6% from R_s
-    s.physics = modern_physics(gamma, 0.5);
+    // `conductivity` about half the shock tube's: the blast's hot core diffuses less into the
+    // shell. Measured on sedov-3d (free box, 32^3, t = 0.05): sL1 0.0732 at alpha_u = 1, 0.0660
+    // at 0.5 (SWIFT: 0.071), density peak -0.7% and -3.6% from R_s; sedov-2d and
+    // sedov-3d-glass take 0.5, sedov-3d 0.45 ([`sedov_3d`])
+    s.physics = modern_physics(gamma, conductivity);
     // a blast is a thin hot shell in cold gas at rest: individual steps. Measured on sedov-3d
     // (32^3, t = 0.05, 2 threads, stop 19, before the kinetic-work booking): 330,608 particle
     // updates against 2,228,224 with one global dt, CPU 9.8 s (wall 5.5) against 28.0 s (wall
@@ -122,9 +123,7 @@ fn sedov(dim: usize, spacing: f64) -> Scene {
 /// 32^3 0.0640 / -1.98%, 56^3 0.0612 / -0.94% (issue 9's bounds: 0.065 / 2%, 0.062 / 1%).
 /// The box must be at least [`super::PERIODIC_BLAST_MIN_SUPPORTS`] supports wide (18^3 particles).
 fn sedov_3d() -> Scene {
-    let mut s = sedov(3, 1.0 / 32.0);
-    s.physics = modern_physics(5.0 / 3.0, 0.45);
-    s.physics.stepping = Stepping::Individual { dt_max: None };
+    let mut s = sedov(3, 1.0 / 32.0, 0.45);
     s.blast.as_mut().expect("sedov has a blast").width = Some(0.8);
     s.boundary = super::Boundary::Periodic { lo: Vec::new(), hi: Vec::new() };
     s
@@ -297,12 +296,12 @@ pub fn preset(name: &str) -> Option<Scene> {
         "gas-ball-2d" => gas_ball(2, 0.025),
         "gas-ball-3d" => gas_ball(3, 0.06),
         "sod-1d" => sod(1.0 / 640.0),
-        "sedov-2d" => sedov(2, 1.0 / 128.0),
+        "sedov-2d" => sedov(2, 1.0 / 128.0, 0.5),
         "sedov-3d" => sedov_3d(),
         "gas-ellipse-2d" => dyson(name, &[1.0, 0.5], ELLIPSE_2D_SPACING, ELLIPSE_2D_HFACT),
         "gas-ellipsoid-3d" => dyson(name, &[1.0, 0.75, 0.5], ELLIPSOID_3D_SPACING, ELLIPSOID_3D_HFACT),
         "sedov-3d-glass" => {
-            let mut s = sedov(3, 1.0 / 32.0);
+            let mut s = sedov(3, 1.0 / 32.0, 0.5);
             s.name = name.into();
             s.description = PRESETS.iter().find(|p| p.0 == name).map(|p| p.1.to_string()).unwrap_or_default();
             s.regions[0].layout = Layout::Glass { spacing: 1.0 / 32.0 };

@@ -68,11 +68,6 @@ pub struct Case {
     pub bounds: Bounds,
     /// Orders p with which the bounds scale to a coarser resolution, (dx / dx_ref)^p.
     pub orders: Orders,
-    /// Fewest particles the preset runs with (1: any count): a blast in a fixed periodic box
-    /// needs [`crate::scene::PERIODIC_BLAST_MIN_SUPPORTS`] initial supports a side, 18^3 at
-    /// hfact 1.2 (a unit test checks the preset against it). `verify --convergence`
-    /// ([`Case::ladder`]) starts no coarser; `bench` leaves the coarser levels out.
-    pub fewest_particles: u64,
 }
 
 /// Orders p of the bounds' scaling with the particle spacing, per metric (dimensionless).
@@ -118,7 +113,6 @@ pub const CASES: &[Case] = &[
         region: Region::Reference,
         bounds: bounds(2e-3, 5e-4, Some(1e-3), 1e-5),
         orders: orders(0.25, 0.75, 0.0, 0.0),
-        fewest_particles: 1,
     },
     // 5024 particles. Measured: L1 rho 6.15e-3, L1 v 4.76e-3, front +6.5e-4, dE/E +3.9e-5.
     // Orders: +0.28, +0.55, +0.05, +2.19.
@@ -129,7 +123,6 @@ pub const CASES: &[Case] = &[
         region: Region::Reference,
         bounds: bounds(1e-2, 7.5e-3, Some(1.5e-3), 1e-4),
         orders: orders(0.25, 0.5, 0.0, 2.0),
-        fewest_particles: 1,
     },
     // 19381 particles. Measured: L1 rho 7.22e-3, L1 v 6.67e-3, front -1.9e-4, dE/E +3.8e-4.
     // Orders: +1.49, +1.17, +3.53, +2.08.
@@ -140,7 +133,6 @@ pub const CASES: &[Case] = &[
         region: Region::Reference,
         bounds: bounds(1.2e-2, 1e-2, Some(1.5e-3), 1e-3),
         orders: orders(1.25, 1.0, 2.0, 1.5),
-        fewest_particles: 1,
     },
     // 400 particles. Measured: L1 rho 3.24e-3, L1 v 1.01e-3, dE/E +4.6e-5. Orders: +0.65, +1.11,
     // +1.36.
@@ -151,7 +143,6 @@ pub const CASES: &[Case] = &[
         region: Region::Reference,
         bounds: bounds(5e-3, 2e-3, None, 1e-4),
         orders: orders(0.5, 1.0, 0.0, 1.25),
-        fewest_particles: 1,
     },
     // 720 particles (hfact 1.1). Measured: L1 rho 4.62e-3, L1 v 7.44e-3, dE/E -5.9e-6. Orders:
     // +0.84, +1.08, +1.07.
@@ -162,7 +153,6 @@ pub const CASES: &[Case] = &[
         region: Region::Within(0.4),
         bounds: bounds(8e-3, 1.3e-2, None, 1.5e-5),
         orders: orders(0.75, 1.0, 0.0, 1.0),
-        fewest_particles: 1,
     },
     // 16384 particles (128^2). Measured: L1 rho 5.27e-2, L1 v 9.06e-2, shock radius -1.4%,
     // dE/E -7.3e-4. Orders (45^2 to 128^2): +0.44, +0.50, +0.08, +0.24: the shock radius error
@@ -174,7 +164,6 @@ pub const CASES: &[Case] = &[
         region: Region::Within(0.5),
         bounds: bounds(8e-2, 0.14, Some(3.5e-2), 1.5e-3),
         orders: orders(0.25, 0.5, 0.0, 0.0),
-        fewest_particles: 1,
     },
     // 32768 particles (32^3). Measured: L1 rho 0.147, L1 v 0.275, shock radius -2.0%, dE/E
     // -1.6e-3 (the free box, global steps). Orders: +0.10, -0.07, +0.42, -0.24: from 11^3 to
@@ -192,7 +181,6 @@ pub const CASES: &[Case] = &[
         region: Region::Within(0.5),
         bounds: bounds(0.22, 0.38, Some(5e-2), 3e-3),
         orders: orders(0.0, 0.0, 0.0, 0.0),
-        fewest_particles: 18 * 18 * 18,
     },
     // 5008 particles (hfact 1.7, exact-moment lattice), 90 steps, 7.5 s. Measured: L1 rho
     // 3.70e-3, L1 v 2.99e-3, semi-axes +5.9e-4 (worst axis; +2.3e-4 and +5.9e-4), dE/E
@@ -206,7 +194,6 @@ pub const CASES: &[Case] = &[
         region: Region::Reference,
         bounds: bounds(5.5e-3, 4.5e-3, Some(1e-3), 1.2e-4),
         orders: orders(1.0, 0.5, 2.0, 2.0),
-        fewest_particles: 1,
     },
     // 19434 particles (hfact 1.5, exact-moment lattice), 38 steps, 34 s CPU. Measured: L1 rho
     // 8.17e-3, L1 v 4.43e-3, semi-axes -3.25e-3 (worst axis), dE/E +3.3e-4. Orders (864 to
@@ -220,7 +207,6 @@ pub const CASES: &[Case] = &[
         region: Region::Reference,
         bounds: bounds(1.2e-2, 7e-3, Some(5e-3), 1e-3),
         orders: orders(1.5, 1.5, 2.0, 2.0),
-        fewest_particles: 1,
     },
     // 32768 particles (32^3 glass), 103 steps, 412 s with the glass made (cached afterwards).
     // Measured: L1 rho 0.145, L1 v 0.266, shock radius -2.2%, dE/E -1.5e-3: the lattice's errors
@@ -232,7 +218,6 @@ pub const CASES: &[Case] = &[
         region: Region::Within(0.5),
         bounds: bounds(0.22, 0.38, Some(5e-2), 3e-3),
         orders: orders(0.0, 0.0, 0.0, 0.0),
-        fewest_particles: 1,
     },
     // 262144 particles (64^3, individual steps, a box that doubles at 1.17, 6.6 and 37.6 ms:
     // spacing 1.5 m to 12 m), 761 steps, 943 s CPU / 528 s wall on 2 threads, peak RSS 361 MB.
@@ -250,7 +235,6 @@ pub const CASES: &[Case] = &[
         region: Region::Within(TRINITY_L1_RADIUS_M),
         bounds: Bounds { energy_fit_rel_err: Some(0.05), ..bounds(0.2, 0.45, Some(0.01), 5e-4) },
         orders: orders(0.0, 0.0, 0.0, 0.0),
-        fewest_particles: 1,
     },
 ];
 
@@ -285,12 +269,21 @@ impl Case {
         }
     }
 
+    /// Fewest particles the preset runs with (1: any count): a blast in a fixed periodic box
+    /// needs [`Scene::blast_box_side`] lattice spacings a side (sedov-3d: 18^3; a unit test
+    /// checks the preset against it). `verify --convergence` ([`Case::ladder`]) starts no
+    /// coarser; `bench` leaves the coarser levels out.
+    pub fn fewest_particles(&self) -> u64 {
+        let preset = presets::preset(self.name);
+        preset.and_then(|s| s.blast_box_side().map(|side| side.pow(s.dim as u32))).unwrap_or(1)
+    }
+
     /// Particle counts of a study of `levels` resolutions whose finest is about `finest`
     /// ([`convergence_counts`], coarsest first), moved finer as a whole when its coarsest would
     /// be under [`Case::fewest_particles`], so that every level runs.
     pub fn ladder(&self, finest: f64, levels: usize) -> Vec<u64> {
         let span = CONVERGENCE_SPACING_RATIO.powi((levels.saturating_sub(1) * self.dim) as i32);
-        convergence_counts(self.dim, finest.max(self.fewest_particles as f64 * span), levels)
+        convergence_counts(self.dim, finest.max(self.fewest_particles() as f64 * span), levels)
     }
 
     /// Estimated particle count of the preset at its own resolution.
@@ -352,13 +345,14 @@ mod tests {
 
     #[test]
     fn fewest_particles_is_where_the_preset_starts_to_run() -> std::result::Result<(), String> {
-        let floored: Vec<&Case> = CASES.iter().filter(|c| c.fewest_particles > 1).collect();
+        let floored: Vec<&Case> = CASES.iter().filter(|c| c.fewest_particles() > 1).collect();
         assert_eq!(floored.iter().map(|c| c.name).collect::<Vec<_>>(), ["sedov-3d"]);
         for c in floored {
-            let n = c.fewest_particles;
+            let n = c.fewest_particles();
+            assert_eq!(n, 18 * 18 * 18, "{}", c.name);
+            // (a rescaled scene is validated)
             let at = c.scene(Some(n))?;
             assert_eq!(at.estimated_particles().round() as u64, n, "{}", c.name);
-            at.validate().map_err(|e| format!("{}: {e}", c.name))?;
             // half as many is refused, naming the blast
             let e = c.scene(Some(n / 2)).map(|_| ());
             assert!(e.as_ref().is_err_and(|e| e.contains("too small for a blast")), "{}: {e:?}", c.name);
@@ -380,7 +374,7 @@ mod tests {
         assert_eq!(l[0], 5832, "{l:?}");
         assert!(l[3] > 32768, "{l:?}");
         for n in l {
-            c.scene(Some(n))?.validate().map_err(|e| format!("{n}: {e}"))?;
+            c.scene(Some(n))?;
         }
         // a case without a floor keeps its plain ladder
         let g = case("gas-ball-3d").ok_or("case")?;
