@@ -81,31 +81,49 @@ pub fn density_sum_in<V: Vector, K: Kernel>(
 /// support, which every sum skips. The Newton–Raphson solve searches MARGIN = 1.25 supports
 /// (about twice the volume of the support), and its h rarely leaves a few percent of where it
 /// starts: its sums read the core, with fewer entries and fewer mispredicted skips.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Near {
-    /// Indices, ascending.
-    pub idx: Vec<u32>,
-    /// |r_i - r_j|^2 (length^2).
-    pub r2: Vec<f64>,
-    /// m_j (mass).
-    pub m: Vec<f64>,
-    /// The core: the entries with r2 below `core.lim`, in order (none with `core.lim` = -1).
-    core: Core,
+    /// The entries: their first `len` slots of each of the three buffers.
+    list: Entries,
+    /// The core: the entries with r2 below `core_lim`, in order (none with `core_lim` = -1).
+    core: Entries,
+    /// The squared radius of the core (length^2); -1 without one.
+    core_lim: f64,
 }
 
-/// See [`Near`].
-#[derive(Clone, Debug)]
-struct Core {
-    /// The squared radius of the core (length^2); -1 without one.
-    lim: f64,
+/// Entries side by side: indices (ascending), |r_i - r_j|^2 (length^2) and m_j (mass), in the
+/// first `len` slots of buffers that only grow. A list is rewritten in place each particle, so
+/// its buffers are not cut and zeroed again each time (that was a memset of ~8 KB a particle).
+#[derive(Clone, Debug, Default)]
+struct Entries {
     idx: Vec<u32>,
     r2: Vec<f64>,
     m: Vec<f64>,
+    len: usize,
 }
 
-impl Default for Core {
+impl Default for Near {
     fn default() -> Self {
-        Core { lim: -1.0, idx: Vec::new(), r2: Vec::new(), m: Vec::new() }
+        Near { list: Entries::default(), core: Entries::default(), core_lim: -1.0 }
+    }
+}
+
+impl Entries {
+    /// Buffers of at least `n` slots each, as three slices of exactly `n` (inlined, so that the
+    /// loops writing them know their length).
+    #[inline]
+    fn slots(&mut self, n: usize) -> (&mut [u32], &mut [f64], &mut [f64]) {
+        if self.idx.len() < n {
+            self.idx.resize(n, 0);
+            self.r2.resize(n, 0.0);
+            self.m.resize(n, 0.0);
+        }
+        (&mut self.idx[..n], &mut self.r2[..n], &mut self.m[..n])
+    }
+
+    #[inline]
+    fn get(&self) -> (&[u32], &[f64], &[f64]) {
+        (&self.idx[..self.len], &self.r2[..self.len], &self.m[..self.len])
     }
 }
 
@@ -125,18 +143,19 @@ impl Near {
     ) {
         let p = pos[i];
         let lim = radius * radius;
-        self.core.lim = -1.0;
-        self.idx.clear();
-        self.r2.clear();
-        self.m.clear();
+        self.core_lim = -1.0;
+        let (idx, r2s, ms) = self.list.slots(candidates.len());
+        let mut kept = 0;
         for &j in candidates {
             let r2 = domain.delta(p, pos[j as usize]).norm2();
             if r2 < lim {
-                self.idx.push(j);
-                self.r2.push(r2);
-                self.m.push(mass[j as usize]);
+                idx[kept] = j;
+                r2s[kept] = r2;
+                ms[kept] = mass[j as usize];
+                kept += 1;
             }
         }
+        self.list.len = kept;
     }
 
     /// [`Near::fill`] from candidates whose positions and masses were gathered beside them
@@ -147,45 +166,45 @@ impl Near {
         // Branch-free: each candidate is written to the next free slot, which advances only if
         // it is kept; which are kept follows no pattern a branch predictor learns (the share
         // was not counted).
-        self.core.lim = -1.0;
-        let n = candidates.len();
-        self.idx.resize(n, 0);
-        self.r2.resize(n, 0.0);
-        self.m.resize(n, 0.0);
+        self.core_lim = -1.0;
+        self.list.len = 0;
+        let n = candidates.len().min(cpos.len()).min(cmass.len());
+        let (idx, r2s, ms) = self.list.slots(n);
+        let Some(last) = n.checked_sub(1) else { return };
         let mut kept = 0usize;
         for ((&j, &q), &m) in candidates.iter().zip(cpos).zip(cmass) {
             let r2 = (p - q).norm2();
-            self.idx[kept] = j;
-            self.r2[kept] = r2;
-            self.m[kept] = m;
+            // kept <= the candidate's place < n: the clamp changes nothing, but the compiler
+            // then drops the three bounds checks
+            let at = kept.min(last);
+            idx[at] = j;
+            r2s[at] = r2;
+            ms[at] = m;
             kept += usize::from(r2 < lim);
         }
-        self.idx.truncate(kept);
-        self.r2.truncate(kept);
-        self.m.truncate(kept);
+        self.list.len = kept;
     }
 
     /// Keeps the entries within `radius` (|r_i - r_j|^2 < radius^2) as the core too (see
     /// [`Near`]).
     pub fn keep_core(&mut self, radius: f64) {
         let lim = radius * radius;
-        let Core { lim: core_lim, idx, r2, m } = &mut self.core;
-        *core_lim = lim;
-        let n = self.idx.len();
-        idx.resize(n, 0);
-        r2.resize(n, 0.0);
-        m.resize(n, 0.0);
-        // branch-free, as fill_from
+        self.core_lim = lim;
+        self.core.len = 0;
+        let (from_idx, from_r2, from_m) = self.list.get();
+        let n = from_idx.len();
+        let (idx, r2, m) = self.core.slots(n);
+        let Some(last) = n.checked_sub(1) else { return };
+        // branch-free, as fill_from (and its clamp)
         let mut kept = 0usize;
-        for ((&j, &q), &mj) in self.idx.iter().zip(&self.r2).zip(&self.m) {
-            idx[kept] = j;
-            r2[kept] = q;
-            m[kept] = mj;
+        for ((&j, &q), &mj) in from_idx.iter().zip(from_r2).zip(from_m) {
+            let at = kept.min(last);
+            idx[at] = j;
+            r2[at] = q;
+            m[at] = mj;
             kept += usize::from(q < lim);
         }
-        idx.truncate(kept);
-        r2.truncate(kept);
-        m.truncate(kept);
+        self.core.len = kept;
     }
 
     /// The entries a sum over the support of squared radius `support2` needs, as (indices,
@@ -193,21 +212,17 @@ impl Near {
     /// holds, in order, every entry of the whole list with r2 < `support2`.
     #[inline]
     pub fn for_support(&self, support2: f64) -> (&[u32], &[f64], &[f64]) {
-        if support2 <= self.core.lim {
-            (&self.core.idx, &self.core.r2, &self.core.m)
-        } else {
-            (&self.idx, &self.r2, &self.m)
-        }
+        if support2 <= self.core_lim { self.core.get() } else { self.list.get() }
     }
 
     /// Number of candidates kept.
     pub fn len(&self) -> usize {
-        self.idx.len()
+        self.list.len
     }
 
     /// Whether none is.
     pub fn is_empty(&self) -> bool {
-        self.idx.is_empty()
+        self.list.len == 0
     }
 
     /// The density sum at `h` over these candidates (see [`density_sum`]).

@@ -344,10 +344,16 @@ impl<V: Point> Search<V> {
                     tree.within(center, &r2[..n], &self.class_of, stack, out);
                     return;
                 }
+                let mut copies = 0;
                 self.domain.images(*center, r_max * (1.0 + 1e-9), |c| {
                     tree.within(&c, &r2[..n], &self.class_of, stack, out);
+                    copies += 1;
                 });
-                sort_indices(out, sort);
+                // one copy (a sphere inside the box, most of them): in index order already, as
+                // in free space (the sort was 3.1% of sedov-3d's instructions at 32^3, callgrind)
+                if copies > 1 {
+                    sort_indices(out, sort);
+                }
             }
             Index::Classes(classes) => {
                 for (k, c) in classes.iter().enumerate() {

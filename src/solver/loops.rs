@@ -506,19 +506,26 @@ fn note_reach<V: Point>(domain: &Domain<V>, widest: &AtomicU64, reach: f64) {
 }
 
 /// The places k of the candidates that form a pair with a particle at `p` of squared support
-/// `s2` (|p - cpos[k]|^2 below `s2` or below the candidate's own `cs2[k]`), ascending, into
-/// `hits`. Branch-free, as [`smoothing::Near::fill_from`]: which of a group's candidates pass
-/// follows no pattern a branch predictor learns.
+/// `s2` (|p - cpos[k]|^2 below `s2` or below the candidate's own `cs2[k]`), ascending: the head
+/// of `hits`, a buffer that only grows. Branch-free, as [`smoothing::Near::fill_from`]: which
+/// of a group's candidates pass follows no pattern a branch predictor learns.
 #[inline]
-fn pairs_within<V: Point>(p: V, s2: f64, cpos: &[V], cs2: &[f64], hits: &mut Vec<u32>) {
-    hits.resize(cpos.len(), 0);
+fn pairs_within<'h, V: Point>(p: V, s2: f64, cpos: &[V], cs2: &[f64], hits: &'h mut Vec<u32>) -> &'h [u32] {
+    let n = cpos.len().min(cs2.len());
+    // the buffer only grows: it is not cut and zeroed again each member
+    if hits.len() < n {
+        hits.resize(n, 0);
+    }
+    let out = &mut hits[..n];
+    // kept <= k < n: the clamp changes nothing, but the compiler then drops the bounds check
+    let Some(last) = n.checked_sub(1) else { return &[] };
     let mut kept = 0usize;
     for (k, (&q, &s2j)) in cpos.iter().zip(cs2).enumerate() {
         let r2 = (p - q).norm2();
-        hits[kept] = k as u32;
+        out[kept.min(last)] = k as u32;
         kept += usize::from((r2 < s2) | (r2 < s2j));
     }
-    hits.truncate(kept);
+    &hits[..kept]
 }
 
 /// What the passes read of every particle ([`Runner::prologue`]).
@@ -865,8 +872,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         let mut fastest = bin_i;
                         // the gaps of this member's row start from 0
                         let mut next = 0u32;
-                        pairs_within(ri, s2i, &b.cpos, &b.cval, &mut b.hits);
-                        for &k in &b.hits {
+                        for &k in pairs_within(ri, s2i, &b.cpos, &b.cval, &mut b.hits) {
                             let k = k as usize;
                             let dx = ri - b.cpos[k];
                             let r2 = dx.norm2();
@@ -1129,8 +1135,10 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
         let PairClocks { active, touched, begin, end, now, tick } = *clocks;
         let member = |i: usize| active[i] || touched[i].load(Ordering::Relaxed);
         // the kicks of pair (x, y) on x, added to `e` (see `Exchange`)
-        let kick = |e: &mut Exchange<V>, x: usize, y: usize| {
-            let (own_close, own_open) = if active[x] { (now - begin[x], end[x] - now) } else { (0, 0) };
+        // the ticks of x's own closing and opening kicks now (an active particle's; none for an
+        // inactive one), taken once a member rather than once a pair
+        let own_of = |x: usize| if active[x] { (now - begin[x], end[x] - now) } else { (0, 0) };
+        let kick = |e: &mut Exchange<V>, x: usize, y: usize, (own_close, own_open): (u64, u64)| {
             let close = now - begin[x].max(begin[y]);
             let open = end[x].min(end[y]) - now;
             if close == own_close && open == own_open {
@@ -1213,16 +1221,17 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                                 continue; // inactive: it has no row
                             }
                             let mut e = Exchange::default();
+                            let own = own_of(x);
                             if active[x] {
                                 let end = r.ends[row] as usize;
                                 row += 1;
                                 for y in varint::ascending(&r.bytes[at..end]) {
-                                    kick(&mut e, x, y as usize);
+                                    kick(&mut e, x, y as usize, own);
                                 }
                                 at = end;
                             } else {
                                 for &y in &from[start[x] as usize..start[x + 1] as usize] {
-                                    kick(&mut e, x, y as usize);
+                                    kick(&mut e, x, y as usize, own);
                                 }
                             }
                             settle(x, &mut gp[k], &mut gc[k], &mut gb[k], &mut e, &mut out);
@@ -1258,8 +1267,18 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                             if !cut.mine(gi) {
                                 return out;
                             }
+                            // the latest start and the earliest end among the candidates: an
+                            // active member that started no earlier and ends no later than
+                            // every candidate has no pair on a shorter clock, so `kick` would
+                            // return at each of its pairs (a busy pass's members mostly: the
+                            // gas around them shares their clock)
+                            let (mut latest, mut earliest) = (0u64, u64::MAX);
                             if let Some(c) = center {
                                 list.decode_into(cand);
+                                for &y in cand.iter() {
+                                    latest = latest.max(begin[y as usize]);
+                                    earliest = earliest.min(end[y as usize]);
+                                }
                                 gather_beside(domain, *c, cand, pos, s2, cpos, cval);
                             }
                             for (k, x) in g.clone().enumerate() {
@@ -1267,15 +1286,17 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                                     continue;
                                 }
                                 let mut e = Exchange::default();
-                                if let (true, Some(c)) = (active[x], center) {
+                                let own = own_of(x);
+                                if active[x] && begin[x] >= latest && end[x] <= earliest {
+                                    // nothing to kick (see above)
+                                } else if let (true, Some(c)) = (active[x], center) {
                                     // the force pass's test of member x against its candidates
                                     let px = domain.near(pos[x], *c);
-                                    pairs_within(px, s2(x), cpos, cval, hits);
-                                    for &hit in hits.iter() {
+                                    for &hit in pairs_within(px, s2(x), cpos, cval, hits) {
                                         let hit = hit as usize;
                                         let y = cand[hit] as usize;
                                         if y != x && (px - cpos[hit]).norm2() != 0.0 {
-                                            kick(&mut e, x, y);
+                                            kick(&mut e, x, y, own);
                                         }
                                     }
                                 } else {
@@ -1288,7 +1309,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                                         for y in groups[gs].clone().filter(|&y| active[y]) {
                                             let r2 = (domain.near(pos[y], c) - px).norm2();
                                             if ((r2 < s2(y)) | (r2 < s2(x))) && r2 != 0.0 {
-                                                kick(&mut e, x, y);
+                                                kick(&mut e, x, y, own);
                                             }
                                         }
                                     }
