@@ -23,6 +23,9 @@ use super::search::MAX_CLASSES;
 use crate::particles::MortonFrame;
 use crate::space::Bounds;
 
+// `within` masks a class into range: a no-op only for a power of two
+const _: () = assert!(MAX_CLASSES.is_power_of_two());
+
 /// The most particles a leaf: a leaf's members are tested one by one (branch-free), a node's
 /// box by a branch that mispredicts, so larger leaves than Phantom's ~10 pay. In a model of a
 /// 3D lattice ball (51k particles, a group's query reaching 700 of them) leaves of 8, 16 and 32
@@ -138,6 +141,9 @@ impl<V: Point> LeafTree<V> {
             return;
         }
         // a node holds classes up to its kmax: it is reached if any of them reaches it
+        // each class's own squared reach (the classes above r2.len() hold no particle)
+        let mut reach = [f64::NEG_INFINITY; MAX_CLASSES];
+        reach[..r2.len()].copy_from_slice(r2);
         let mut reach2 = [0.0f64; MAX_CLASSES];
         let mut m = 0.0f64;
         for (slot, &r) in reach2.iter_mut().zip(r2) {
@@ -155,12 +161,23 @@ impl<V: Point> LeafTree<V> {
                     at += 1;
                     continue;
                 }
+                let (start, end) = (node.start as usize, node.end as usize);
+                let d = V::DIM;
                 let mut hit = [0u32; LEAF_SIZE];
                 let mut count = 0;
-                for j in node.start as usize..node.end as usize {
-                    hit[count] = j as u32;
-                    // branch-free: the slot advances only if j passes
-                    count += usize::from((self.position(j) - *center).norm2() <= r2[class_of[j] as usize]);
+                let members = (start..end).zip(self.pos[start * d..end * d].chunks_exact(d)).zip(&class_of[start..end]);
+                for ((j, p), &class) in members {
+                    let mut c = [0.0f64; 3];
+                    for (k, x) in p.iter().enumerate() {
+                        c[k] = f64::from(*x);
+                    }
+                    // branch-free: the slot advances only if j passes; count <= j - start <
+                    // LEAF_SIZE, so the clamp and the mask (classes < MAX_CLASSES, a power of
+                    // two) change nothing but drop the bounds checks
+                    hit[count.min(LEAF_SIZE - 1)] = j as u32;
+                    let within =
+                        (V::from_slice(&c[..d]) - *center).norm2() <= reach[class as usize & (MAX_CLASSES - 1)];
+                    count += usize::from(within);
                 }
                 out.extend_from_slice(&hit[..count]);
             }
