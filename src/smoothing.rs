@@ -93,7 +93,8 @@ pub struct Near {
 
 /// Entries side by side: indices (ascending), |r_i - r_j|^2 (length^2) and m_j (mass), in the
 /// first `len` slots of buffers that only grow. A list is rewritten in place each particle, so
-/// its buffers are not cut and zeroed again each time (that was a memset of ~8 KB a particle).
+/// its buffers are not cut and zeroed again each time (that was a memset of up to ~8 KB a
+/// particle: ~425 candidates of 20 B each in sedov-3d).
 #[derive(Clone, Debug, Default)]
 struct Entries {
     idx: Vec<u32>,
