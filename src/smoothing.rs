@@ -12,6 +12,7 @@ use rayon::prelude::*;
 
 use crate::domain::Domain;
 use crate::kernel::{Kernel, Scale};
+use crate::neighbours::columns;
 use crate::neighbours::groups::split_groups;
 use crate::neighbours::search::Search;
 use crate::neighbours::{self, NeighbourList, NeighbourMethod, Point};
@@ -160,28 +161,24 @@ impl Near {
     }
 
     /// [`Near::fill`] from candidates whose positions and masses were gathered beside them
-    /// (`cpos[c]`, `cmass[c]` of `candidates[c]`): the test reads contiguous memory.
+    /// (entry c of `cpos`, with its mass as the entry's value, is `candidates[c]`): four
+    /// candidates at a time ([`columns`]), the same bits as the scalar test.
     #[inline]
-    pub fn fill_from<V: Vector>(&mut self, p: V, radius: f64, candidates: &[u32], cpos: &[V], cmass: &[f64]) {
+    pub fn fill_from<V: Vector>(&mut self, p: V, radius: f64, candidates: &[u32], cpos: &columns::Columns) {
         let lim = radius * radius;
-        // Branch-free: each candidate is written to the next free slot, which advances only if
-        // it is kept; which are kept follows no pattern a branch predictor learns (the share
-        // was not counted).
         self.core_lim = -1.0;
         self.list.len = 0;
-        let n = candidates.len().min(cpos.len()).min(cmass.len());
-        let (idx, r2s, ms) = self.list.slots(n);
-        let Some(last) = n.checked_sub(1) else { return };
+        let n = candidates.len().min(cpos.len());
+        let (candidates, cmass) = (&candidates[..n], &cpos.values()[..n]);
+        // the places of the kept candidates first, then their indices and masses: the scan's
+        // writes are two a candidate, branch-free (see `columns::pack`)
+        let (idx, r2s, ms) = self.list.slots(cpos.padded_len());
         let mut kept = 0usize;
-        for ((&j, &q), &m) in candidates.iter().zip(cpos).zip(cmass) {
-            let r2 = (p - q).norm2();
-            // kept <= the candidate's place < n: the clamp changes nothing, but the compiler
-            // then drops the three bounds checks
-            let at = kept.min(last);
-            idx[at] = j;
-            r2s[at] = r2;
-            ms[at] = m;
-            kept += usize::from(r2 < lim);
+        cpos.scan::<V, false>(p, lim, |first, mask, d2| columns::pack(idx, r2s, &mut kept, first, mask, d2));
+        for (j, m) in idx[..kept].iter_mut().zip(&mut ms[..kept]) {
+            let c = *j as usize;
+            *j = candidates[c];
+            *m = cmass[c];
         }
         self.list.len = kept;
     }

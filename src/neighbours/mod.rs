@@ -16,6 +16,7 @@
 
 pub mod brute;
 pub mod cells;
+pub mod columns;
 pub mod groups;
 pub mod kdtree;
 pub mod leaf_tree;

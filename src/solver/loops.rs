@@ -17,6 +17,7 @@ use crate::distributed;
 use crate::domain::Domain;
 use crate::frame::Column;
 use crate::kernel::{Kernel, Scale};
+use crate::neighbours::columns::{self, Columns};
 use crate::neighbours::groups::{active_groups, split_groups};
 use crate::neighbours::runs::Runs;
 use crate::neighbours::search::{Scratch, Search};
@@ -473,8 +474,8 @@ fn sphere<V: Point>(
     })
 }
 
-/// The positions and `value(j)`s of `candidates`, in their order, into `cpos` and `cval`; in a
-/// periodic box each position is the candidate's copy nearest the group's `center` (so that
+/// The positions and `value(j)`s of `candidates`, in their order, into the columns `cpos`; in
+/// a periodic box each position is the candidate's copy nearest the group's `center` (so that
 /// the members' tests, against their own copies nearest it, are plain subtractions).
 #[inline]
 fn gather_beside<V: Point>(
@@ -483,17 +484,13 @@ fn gather_beside<V: Point>(
     candidates: &[u32],
     pos: &[V],
     value: impl Fn(usize) -> f64,
-    cpos: &mut Vec<V>,
-    cval: &mut Vec<f64>,
+    cpos: &mut Columns,
 ) {
-    cpos.clear();
-    cval.clear();
     // the domain is matched once a group, not once a candidate: free space stays a plain copy
     match domain {
-        Domain::Free => cpos.extend(candidates.iter().map(|&j| pos[j as usize])),
-        Domain::Periodic(_) => cpos.extend(candidates.iter().map(|&j| domain.near(pos[j as usize], center))),
+        Domain::Free => cpos.gather(candidates, |j| (pos[j as usize], value(j as usize))),
+        Domain::Periodic(_) => cpos.gather(candidates, |j| (domain.near(pos[j as usize], center), value(j as usize))),
     }
-    cval.extend(candidates.iter().map(|&j| value(j as usize)));
 }
 
 /// Notes a group's search of `reach` about its centre in `widest` (a periodic box only; see
@@ -506,26 +503,30 @@ fn note_reach<V: Point>(domain: &Domain<V>, widest: &AtomicU64, reach: f64) {
 }
 
 /// The places k of the candidates that form a pair with a particle at `p` of squared support
-/// `s2` (|p - cpos[k]|^2 below `s2` or below the candidate's own `cs2[k]`), ascending: the head
-/// of `hits`, a buffer that only grows. Branch-free, as [`smoothing::Near::fill_from`]: which
-/// of a group's candidates pass follows no pattern a branch predictor learns.
+/// `s2` (|p - cpos[k]|^2 below `s2` or below the candidate's own squared support, its value in
+/// `cpos`), ascending, with those squared distances: the heads of `hits` and `d2`, buffers
+/// that only grow. Four candidates at a time, as [`smoothing::Near::fill_from`], with the bits
+/// of the scalar test.
 #[inline]
-fn pairs_within<'h, V: Point>(p: V, s2: f64, cpos: &[V], cs2: &[f64], hits: &'h mut Vec<u32>) -> &'h [u32] {
-    let n = cpos.len().min(cs2.len());
-    // the buffer only grows: it is not cut and zeroed again each member
+fn pairs_within<'h, V: Point>(
+    p: V,
+    s2: f64,
+    cpos: &Columns,
+    hits: &'h mut Vec<u32>,
+    d2: &'h mut Vec<f64>,
+) -> (&'h [u32], &'h [f64]) {
+    let n = cpos.padded_len();
+    // the buffers only grow: they are not cut and zeroed again each member
     if hits.len() < n {
         hits.resize(n, 0);
     }
-    let out = &mut hits[..n];
-    // kept <= k < n: the clamp changes nothing, but the compiler then drops the bounds check
-    let Some(last) = n.checked_sub(1) else { return &[] };
-    let mut kept = 0usize;
-    for (k, (&q, &s2j)) in cpos.iter().zip(cs2).enumerate() {
-        let r2 = (p - q).norm2();
-        out[kept.min(last)] = k as u32;
-        kept += usize::from((r2 < s2) | (r2 < s2j));
+    if d2.len() < n {
+        d2.resize(n, 0.0);
     }
-    &hits[..kept]
+    let (out, dist) = (&mut hits[..n], &mut d2[..n]);
+    let mut kept = 0usize;
+    cpos.scan::<V, true>(p, s2, |first, mask, d| columns::pack(out, dist, &mut kept, first, mask, d));
+    (&hits[..kept], &d2[..kept])
 }
 
 /// What the passes read of every particle ([`Runner::prologue`]).
@@ -548,10 +549,12 @@ struct Buffers<V: Point> {
     wide: Vec<u32>,
     /// The candidates' positions and a per-candidate value (mass, or squared support) gathered
     /// beside them once a group: every member's test then reads contiguous memory.
-    cpos: Vec<V>,
-    cval: Vec<f64>,
-    /// The places (in `candidates`) of one particle's pairs among them ([`pairs_within`]).
+    cpos: Columns,
+    /// The places (in `candidates`) of one particle's pairs among them, and its squared
+    /// distances to all of them ([`pairs_within`]).
     hits: Vec<u32>,
+    d2: Vec<f64>,
+    _dim: std::marker::PhantomData<V>,
 }
 
 impl<V: Point> Buffers<V> {
@@ -562,9 +565,10 @@ impl<V: Point> Buffers<V> {
             near: smoothing::Near::default(),
             spare: smoothing::Near::default(),
             wide: Vec::new(),
-            cpos: Vec::new(),
-            cval: Vec::new(),
+            cpos: Columns::default(),
             hits: Vec::new(),
+            d2: Vec::new(),
+            _dim: std::marker::PhantomData,
         }
     }
 }
@@ -625,13 +629,13 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                     search.pairs_within_supports(&mut b.scratch, &center, half, r_max, class_smax, &mut b.candidates);
                     *list = Runs::encode(&b.candidates);
                     *list_reach = r_max;
-                    gather_beside(domain, center, &b.candidates, pos, |j| mass[j], &mut b.cpos, &mut b.cval);
+                    gather_beside(domain, center, &b.candidates, pos, |j| mass[j], &mut b.cpos);
                     for (k, i) in g.clone().enumerate() {
                         if !work.is_active(i) {
                             continue;
                         }
                         let p = &mut gp[k];
-                        b.near.fill_from(domain.near(pos[i], center), reach[i], &b.candidates, &b.cpos, &b.cval);
+                        b.near.fill_from(domain.near(pos[i], center), reach[i], &b.candidates, &b.cpos);
                         let mut in_spare = false;
                         if let Smoothing::NewtonRaphson { tolerance } = smoothing {
                             b.near.keep_core(CORE * support * p.h);
@@ -851,15 +855,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         }
                     }
                     let candidates = &b.candidates[..];
-                    gather_beside(
-                        domain,
-                        center,
-                        candidates,
-                        pos,
-                        |j| support[j] * support[j],
-                        &mut b.cpos,
-                        &mut b.cval,
-                    );
+                    gather_beside(domain, center, candidates, pos, |j| support[j] * support[j], &mut b.cpos);
                     for (k, i) in g.clone().enumerate() {
                         if !work.is_active(i) {
                             continue;
@@ -872,10 +868,11 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         let mut fastest = bin_i;
                         // the gaps of this member's row start from 0
                         let mut next = 0u32;
-                        for &k in pairs_within(ri, s2i, &b.cpos, &b.cval, &mut b.hits) {
+                        let (hits, d2) = pairs_within(ri, s2i, &b.cpos, &mut b.hits, &mut b.d2);
+                        for (&k, &r2) in hits.iter().zip(d2) {
                             let k = k as usize;
-                            let dx = ri - b.cpos[k];
-                            let r2 = dx.norm2();
+                            // r2 has the bits of dx.norm2()
+                            let dx = ri - b.cpos.at::<V>(k);
                             let j = candidates[k] as usize;
                             if j == i {
                                 continue;
@@ -1261,8 +1258,8 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                     .zip(lists.par_iter().zip(centers.par_iter()))
                     .enumerate()
                     .map_init(
-                        || (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
-                        |(cand, cpos, cval, hits), (gi, ((((gp, gc), gb), g), (list, center)))| {
+                        || (Vec::new(), Columns::default(), Vec::new(), Vec::new()),
+                        |(cand, cpos, hits, d2), (gi, ((((gp, gc), gb), g), (list, center)))| {
                             let mut out = Vec::new();
                             if !cut.mine(gi) {
                                 return out;
@@ -1279,7 +1276,7 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                                     latest = latest.max(begin[y as usize]);
                                     earliest = earliest.min(end[y as usize]);
                                 }
-                                gather_beside(domain, *c, cand, pos, s2, cpos, cval);
+                                gather_beside(domain, *c, cand, pos, s2, cpos);
                             }
                             for (k, x) in g.clone().enumerate() {
                                 if !member(x) {
@@ -1292,10 +1289,11 @@ impl<V: Point, S: Scheme<V>> Passes<V> for Runner<V, S> {
                                 } else if let (true, Some(c)) = (active[x], center) {
                                     // the force pass's test of member x against its candidates
                                     let px = domain.near(pos[x], *c);
-                                    for &hit in pairs_within(px, s2(x), cpos, cval, hits) {
-                                        let hit = hit as usize;
-                                        let y = cand[hit] as usize;
-                                        if y != x && (px - cpos[hit]).norm2() != 0.0 {
+                                    let (hits, d2) = pairs_within(px, s2(x), cpos, hits, d2);
+                                    for (&hit, &r2) in hits.iter().zip(d2) {
+                                        let y = cand[hit as usize] as usize;
+                                        // r2: the bits of (px - cpos[hit]).norm2()
+                                        if y != x && r2 != 0.0 {
                                             kick(&mut e, x, y, own);
                                         }
                                     }
