@@ -341,12 +341,12 @@ impl<V: Point> Search<V> {
                 let Scratch { stack, sort } = scratch;
                 if !self.domain.is_periodic() {
                     // the leaves come in index order: already sorted
-                    tree.within(center, &r2[..n], &self.class_of, stack, out);
+                    tree.within(center, &r2[..n], stack, out);
                     return;
                 }
                 let mut copies = 0;
                 self.domain.images(*center, r_max * (1.0 + 1e-9), |c| {
-                    tree.within(&c, &r2[..n], &self.class_of, stack, out);
+                    tree.within(&c, &r2[..n], stack, out);
                     copies += 1;
                 });
                 // one copy (a sphere inside the box, most of them): in index order already, as
