@@ -31,8 +31,9 @@ use crate::space::Bounds;
 // `within` masks a class into range: a no-op only for a power of two
 const _: () = assert!(MAX_CLASSES.is_power_of_two());
 
-/// The most particles a leaf: a leaf's members are tested one by one (branch-free), a node's
-/// box by a branch that mispredicts, so larger leaves than Phantom's ~10 pay. In a model of a
+/// The most particles a leaf: a leaf's members are tested branch-free (four at a time since
+/// stop 43: ~17 instructions a member, against ~30 and a branch that mispredicts a node's
+/// box), so larger leaves than Phantom's ~10 pay. In a model of a
 /// 3D lattice ball (51k particles, a group's query reaching 700 of them) leaves of 8, 16 and 32
 /// visit 538, 353 and 214 nodes a query and test 970, 1091 and 1263 particles; cloud-3d at
 /// 49,904 particles measured 12.2 (8) against 11.75 (32) us a particle-step.
