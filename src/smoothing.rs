@@ -168,6 +168,9 @@ impl Near {
         let lim = radius * radius;
         self.core_lim = -1.0;
         self.list.len = 0;
+        // one gathered entry a candidate; cut to one length all the same, which lets the
+        // compiler drop the bounds checks of the loop below (0.12 G instructions on cloud-3d)
+        debug_assert_eq!(candidates.len(), cpos.len(), "one gathered entry a candidate");
         let n = candidates.len().min(cpos.len());
         let (candidates, cmass) = (&candidates[..n], &cpos.values()[..n]);
         // the places of the kept candidates first, then their indices and masses: the scan's

@@ -235,13 +235,17 @@ impl<V: Vector> Bounds<V> {
 
     /// The squared distance from `p` to the box (length^2; 0 inside, infinite for an empty box):
     /// never more than the squared distance from `p` to any point in the box, in floating point
-    /// as in exact arithmetic (each term is monotone in the coordinate).
+    /// as in exact arithmetic (each term is monotone in the coordinate). Plain comparisons, not
+    /// `f64::max`: one max instruction each instead of five for `max`'s NaN rule (the tree tests
+    /// a node's box with it on every visit); a NaN coordinate gives 0 (the box is visited).
     #[inline]
     pub fn distance2(&self, p: &V) -> f64 {
         let mut d2 = 0.0;
         for k in 0..V::DIM {
             let x = p.get(k);
-            let d = (self.lo[k] - x).max(x - self.hi[k]).max(0.0);
+            let (below, above) = (self.lo[k] - x, x - self.hi[k]);
+            let d = if below > above { below } else { above };
+            let d = if d > 0.0 { d } else { 0.0 };
             d2 += d * d;
         }
         d2

@@ -50,23 +50,6 @@ const HITS: usize = (LEAF_SIZE + LANES).next_power_of_two();
 /// A block's lanes as a mask (every bit set).
 const BLOCK: usize = (1 << LANES) - 1;
 
-/// The squared distance from `c` to a non-empty box (0 inside): [`Bounds::distance2`] with
-/// plain comparisons, which compile to one max each (`f64::max`'s NaN rule costs five
-/// instructions a max). The two agree bit for bit wherever no coordinate is NaN; a NaN makes
-/// this distance 0, so the node is visited (never a missed pair).
-#[inline]
-fn box_distance2<V: Point>(b: &Bounds<V>, c: &[f64; 3]) -> f64 {
-    let (lo, hi) = b.corners();
-    let mut d2 = 0.0;
-    for k in 0..V::DIM {
-        let (below, above) = (lo[k] - c[k], c[k] - hi[k]);
-        let d = if below > above { below } else { above };
-        let d = if d > 0.0 { d } else { 0.0 };
-        d2 += d * d;
-    }
-    d2
-}
-
 #[derive(Clone, Copy, Debug)]
 struct Node<V> {
     bounds: Bounds<V>,
@@ -218,7 +201,7 @@ impl<V: Point> LeafTree<V> {
         let mut at = 0usize;
         loop {
             let node = &self.nodes[at];
-            if box_distance2::<V>(&node.bounds, &c) <= reach2[node.kmax as usize] {
+            if node.bounds.distance2(center) <= reach2[node.kmax as usize] {
                 if node.second != 0 {
                     // the first child next, the second after its subtree (index order)
                     stack.push(node.second);
