@@ -76,20 +76,12 @@ pub fn density_sum_in<V: Vector, K: Kernel>(
 /// contiguous arrays costs less than gathering positions by index each time (measured below in
 /// the loops' commit). The sums over it are the same bits as [`density_sum`] over `idx`.
 ///
-/// It may also hold a core: the same entries cut to a smaller radius, in the same order
-/// ([`Near::keep_core`]). A sum over every entry inside a support that the core's radius covers
-/// is then taken over the core, with the same bits: the entries it drops are outside that
-/// support, which every sum skips. The Newton–Raphson solve searches MARGIN = 1.25 supports
-/// (about twice the volume of the support), and its h rarely leaves a few percent of where it
-/// starts: its sums read the core, with fewer entries and fewer mispredicted skips.
-#[derive(Clone, Debug)]
+/// The Newton–Raphson solve searches MARGIN = 1.05 supports at the h a particle starts from
+/// (its h rarely leaves a few percent of there: a wider search follows when it must).
+#[derive(Clone, Debug, Default)]
 pub struct Near {
     /// The entries: their first `len` slots of each of the three buffers.
     list: Entries,
-    /// The core: the entries with r2 below `core_lim`, in order (none with `core_lim` = -1).
-    core: Entries,
-    /// The squared radius of the core (length^2); -1 without one.
-    core_lim: f64,
 }
 
 /// Entries side by side: indices (ascending), |r_i - r_j|^2 (length^2) and m_j (mass), in the
@@ -102,12 +94,6 @@ struct Entries {
     r2: Vec<f64>,
     m: Vec<f64>,
     len: usize,
-}
-
-impl Default for Near {
-    fn default() -> Self {
-        Near { list: Entries::default(), core: Entries::default(), core_lim: -1.0 }
-    }
 }
 
 impl Entries {
@@ -145,7 +131,6 @@ impl Near {
     ) {
         let p = pos[i];
         let lim = radius * radius;
-        self.core_lim = -1.0;
         let (idx, r2s, ms) = self.list.slots(candidates.len());
         let mut kept = 0;
         for &j in candidates {
@@ -166,7 +151,6 @@ impl Near {
     #[inline]
     pub fn fill_from<V: Vector>(&mut self, p: V, radius: f64, candidates: &[u32], cpos: &columns::Columns) {
         let lim = radius * radius;
-        self.core_lim = -1.0;
         self.list.len = 0;
         // one gathered entry a candidate; cut to one length all the same, which lets the
         // compiler drop the bounds checks of the loop below (0.12 G instructions on cloud-3d)
@@ -186,34 +170,10 @@ impl Near {
         self.list.len = kept;
     }
 
-    /// Keeps the entries within `radius` (|r_i - r_j|^2 < radius^2) as the core too (see
-    /// [`Near`]).
-    pub fn keep_core(&mut self, radius: f64) {
-        let lim = radius * radius;
-        self.core_lim = lim;
-        self.core.len = 0;
-        let (from_idx, from_r2, from_m) = self.list.get();
-        let n = from_idx.len();
-        let (idx, r2, m) = self.core.slots(n);
-        let Some(last) = n.checked_sub(1) else { return };
-        // branch-free, as fill_from (and its clamp)
-        let mut kept = 0usize;
-        for ((&j, &q), &mj) in from_idx.iter().zip(from_r2).zip(from_m) {
-            let at = kept.min(last);
-            idx[at] = j;
-            r2[at] = q;
-            m[at] = mj;
-            kept += usize::from(q < lim);
-        }
-        self.core.len = kept;
-    }
-
-    /// The entries a sum over the support of squared radius `support2` needs, as (indices,
-    /// squared distances, masses): the core if its radius covers that support, else all. Each
-    /// holds, in order, every entry of the whole list with r2 < `support2`.
+    /// The entries, as (indices, squared distances, masses), in order.
     #[inline]
-    pub fn for_support(&self, support2: f64) -> (&[u32], &[f64], &[f64]) {
-        if support2 <= self.core_lim { self.core.get() } else { self.list.get() }
+    pub fn entries(&self) -> (&[u32], &[f64], &[f64]) {
+        self.list.get()
     }
 
     /// Number of candidates kept.
@@ -232,7 +192,7 @@ impl Near {
         let support2 = (K::SUPPORT * h) * (K::SUPPORT * h);
         let scale = Scale::new::<K>(h, d);
         let mut s = DensitySum::default();
-        let (_, r2s, ms) = self.for_support(support2);
+        let (_, r2s, ms) = self.list.get();
         for (&r2, &m) in r2s.iter().zip(ms) {
             if r2 >= support2 {
                 continue;
@@ -374,7 +334,7 @@ pub fn solve_near<K: Kernel>(
         let rho_h = target / h.powi(di);
         (s.rho - rho_h, s.drho_dh + d as f64 * rho_h / h)
     };
-    // the caller guarantees 0 < h_start < h_limit / 1.25; keep the bracket ordered regardless
+    // the caller guarantees 0 < h_start < h_limit; keep the bracket ordered regardless
     let (lo0, hi0) = (0.5 * h_start, h_limit.max(h_start));
     let (mut lo, mut hi) = (lo0, hi0);
     let mut h = h_start.clamp(lo, hi);
@@ -406,8 +366,13 @@ pub fn solve_near<K: Kernel>(
     (h, outcome)
 }
 
-/// Search radius of the first pass, in units of SUPPORT * h (h may grow by this much a step).
-pub const MARGIN: f64 = 1.25;
+/// Search radius of the first pass, in units of SUPPORT * h (h may grow by this much a step;
+/// a particle whose h grows more is solved again over a wider search). Stop 44 measured 1.25,
+/// 1.1 and 1.05 on sedov-3d at 32^3 to t = 0.05 (callgrind, 1 thread): 31.43, 29.90 and
+/// 29.25 G instructions, and not one particle needed the wider search at any of them (the
+/// solve's instructions the same to the last one); the density pass's candidates fall with
+/// the group's search radius and its lists with the cube of the margin.
+pub const MARGIN: f64 = 1.05;
 /// Each retry widens the search by this factor.
 pub const WIDEN: f64 = 1.6;
 /// Retries before a particle keeps its last h (widening up to 1.6^8 = 43x). A particle alone in
@@ -627,38 +592,5 @@ mod tests {
     #[test]
     fn newton_raphson_h_satisfies_its_constraint_3d() {
         check::<DVec3, CubicSpline>(1.2);
-    }
-
-    /// The core of a candidate list changes no sum and no solve, bit for bit: the density at
-    /// h inside and beyond the core's radius, and the Newton-Raphson h from starts near and
-    /// far from the root.
-    #[test]
-    fn the_core_of_a_list_changes_no_bit() {
-        let (pos, mass) = multiscale::<DVec3>(1200, 5);
-        let all: Vec<u32> = (0..pos.len() as u32).collect();
-        let mut used_core = 0;
-        for i in (0..pos.len()).step_by(37) {
-            for h0 in [0.02, 0.05, 0.1, 0.2] {
-                let reach = CubicSpline::SUPPORT * MARGIN * h0;
-                let mut full = Near::default();
-                full.fill(&Domain::Free, i, reach, &pos, &mass, &all);
-                let mut fast = full.clone();
-                fast.keep_core(1.05 * CubicSpline::SUPPORT * h0);
-                for f in [0.5, 0.9, 1.0, 1.04, 1.05, 1.06, 1.2] {
-                    let h = f * h0;
-                    let (a, b) = (full.density::<CubicSpline>(h, 3), fast.density::<CubicSpline>(h, 3));
-                    assert_eq!(
-                        (a.rho.to_bits(), a.drho_dh.to_bits(), a.count),
-                        (b.rho.to_bits(), b.drho_dh.to_bits(), b.count)
-                    );
-                    let s2 = (CubicSpline::SUPPORT * h) * (CubicSpline::SUPPORT * h);
-                    used_core += usize::from(fast.for_support(s2).0.len() < full.len());
-                }
-                let a = solve_near::<CubicSpline>(h0, MARGIN * h0, 1.2, 1e-6, mass[i], 3, &full);
-                let b = solve_near::<CubicSpline>(h0, MARGIN * h0, 1.2, 1e-6, mass[i], 3, &fast);
-                assert_eq!((a.0.to_bits(), a.1), (b.0.to_bits(), b.1), "particle {i}, h0 {h0}");
-            }
-        }
-        assert!(used_core > 100, "the core should serve ({used_core})");
     }
 }

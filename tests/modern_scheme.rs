@@ -110,10 +110,14 @@ fn barotropic_runs_bitwise_unchanged_by_the_modern_scheme() {
 #[test]
 fn modern_presets_bitwise_unchanged_by_the_scheme_seam() {
     // FNV-1a of the snapshots written by the solver before the loops moved behind the scheme seam
-    // (commit 7a98680), for the same runs
+    // (commit 7a98680), for the same runs; sedov-2d's since stop 44, whose narrower density
+    // search (MARGIN 1.25 -> 1.05 supports) is also the upper end of the Newton-Raphson bracket:
+    // a step past it is bisected, and an h that ends near it is solved again over a wider search,
+    // so a few h take another path to the same tolerance (7a98680's: 0x93be_30e2_c799_5f94; the
+    // other two runs are unchanged)
     let cases: [(&str, u64, u64, u64); 3] = [
         ("sod-1d", 400, 80, 0x68f2_e58b_d880_8ee4),
-        ("sedov-2d", 1024, 40, 0x93be_30e2_c799_5f94),
+        ("sedov-2d", 1024, 40, 0xe18c_4cc5_28e4_ec3e),
         ("sedov-3d", 1000, 20, 0x6d22_518f_3f8a_1199),
     ];
     for (name, n, steps, want) in cases {

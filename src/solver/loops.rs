@@ -169,10 +169,6 @@ struct SharedCandidates {
     smax: Vec<f64>,
 }
 
-/// The radius of a density pass's core list (see [`smoothing::Near`]), in supports at the h a
-/// particle starts from: its Newton–Raphson sums read the core while h stays within it.
-const CORE: f64 = 1.05;
-
 /// The density pass asks each class's largest support times this, so that the force pass after
 /// it can use its candidates though the active particles' h have changed (it searches again
 /// where one has grown more).
@@ -638,7 +634,6 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         b.near.fill_from(domain.near(pos[i], center), reach[i], &b.candidates, &b.cpos);
                         let mut in_spare = false;
                         if let Smoothing::NewtonRaphson { tolerance } = smoothing {
-                            b.near.keep_core(CORE * support * p.h);
                             let Buffers { scratch, wide, near, spare, .. } = b;
                             let (h, wider) = smoothing::solve_one::<K<V, S>>(
                                 p.h,
@@ -663,7 +658,7 @@ impl<V: Point, S: Scheme<V>> Runner<V, S> {
                         let scale = Scale::new::<K<V, S>>(h, d);
                         let mut base = DensitySum::default();
                         let mut own = S::DensitySum::default();
-                        let (idx, r2s, ms) = list.for_support(support2);
+                        let (idx, r2s, ms) = list.entries();
                         for ((&j, &r2), &m) in idx.iter().zip(r2s).zip(ms) {
                             if r2 >= support2 {
                                 continue;
