@@ -74,29 +74,23 @@ pub fn density_sum_in<V: Vector, K: Kernel>(
 /// The candidates of one particle within a radius, with their squared distances and masses
 /// side by side: the Newton–Raphson solve sums over them several times, and reading two
 /// contiguous arrays costs less than gathering positions by index each time (measured below in
-/// the loops' commit). The sums over it are the same bits as [`density_sum`] over `idx`.
+/// the loops' commit). The sums over it are the same bits as [`density_sum`] over `idx`. The
+/// solve searches [`MARGIN`] supports at the h a particle starts from, and a wider search when
+/// its h leaves them.
 ///
-/// The Newton–Raphson solve searches MARGIN = 1.05 supports at the h a particle starts from
-/// (its h rarely leaves a few percent of there: a wider search follows when it must).
+/// The entries are indices (ascending), |r_i - r_j|^2 (length^2) and m_j (mass), in the first
+/// `len` slots of buffers that only grow. A list is rewritten in place each particle, so its
+/// buffers are not cut and zeroed again each time (that was a memset of up to ~8 KB a particle:
+/// ~425 candidates of 20 B each in sedov-3d).
 #[derive(Clone, Debug, Default)]
 pub struct Near {
-    /// The entries: their first `len` slots of each of the three buffers.
-    list: Entries,
-}
-
-/// Entries side by side: indices (ascending), |r_i - r_j|^2 (length^2) and m_j (mass), in the
-/// first `len` slots of buffers that only grow. A list is rewritten in place each particle, so
-/// its buffers are not cut and zeroed again each time (that was a memset of up to ~8 KB a
-/// particle: ~425 candidates of 20 B each in sedov-3d).
-#[derive(Clone, Debug, Default)]
-struct Entries {
     idx: Vec<u32>,
     r2: Vec<f64>,
     m: Vec<f64>,
     len: usize,
 }
 
-impl Entries {
+impl Near {
     /// Buffers of at least `n` slots each, as three slices of exactly `n` (inlined, so that the
     /// loops writing them know their length).
     #[inline]
@@ -109,13 +103,6 @@ impl Entries {
         (&mut self.idx[..n], &mut self.r2[..n], &mut self.m[..n])
     }
 
-    #[inline]
-    fn get(&self) -> (&[u32], &[f64], &[f64]) {
-        (&self.idx[..self.len], &self.r2[..self.len], &self.m[..self.len])
-    }
-}
-
-impl Near {
     /// Keeps the `candidates` (sorted) within `radius` of particle i: the exact gather test
     /// |r_j - r_i|^2 < radius^2 every search shares (as [`within`]), with the minimum-image
     /// separation in a periodic `domain`.
@@ -131,7 +118,7 @@ impl Near {
     ) {
         let p = pos[i];
         let lim = radius * radius;
-        let (idx, r2s, ms) = self.list.slots(candidates.len());
+        let (idx, r2s, ms) = self.slots(candidates.len());
         let mut kept = 0;
         for &j in candidates {
             let r2 = domain.delta(p, pos[j as usize]).norm2();
@@ -142,7 +129,7 @@ impl Near {
                 kept += 1;
             }
         }
-        self.list.len = kept;
+        self.len = kept;
     }
 
     /// [`Near::fill`] from candidates whose positions and masses were gathered beside them
@@ -151,7 +138,7 @@ impl Near {
     #[inline]
     pub fn fill_from<V: Vector>(&mut self, p: V, radius: f64, candidates: &[u32], cpos: &columns::Columns) {
         let lim = radius * radius;
-        self.list.len = 0;
+        self.len = 0;
         // one gathered entry a candidate; cut to one length all the same, which lets the
         // compiler drop the bounds checks of the loop below (0.12 G instructions on cloud-3d)
         debug_assert_eq!(candidates.len(), cpos.len(), "one gathered entry a candidate");
@@ -159,7 +146,7 @@ impl Near {
         let (candidates, cmass) = (&candidates[..n], &cpos.values()[..n]);
         // the places of the kept candidates first, then their indices and masses: the scan's
         // writes are two a candidate, branch-free (see `columns::pack`)
-        let (idx, r2s, ms) = self.list.slots(cpos.padded_len());
+        let (idx, r2s, ms) = self.slots(cpos.padded_len());
         let mut kept = 0usize;
         cpos.scan::<V, false>(p, lim, |first, mask, d2| columns::pack(idx, r2s, &mut kept, first, mask, d2));
         for (j, m) in idx[..kept].iter_mut().zip(&mut ms[..kept]) {
@@ -167,23 +154,23 @@ impl Near {
             *j = candidates[c];
             *m = cmass[c];
         }
-        self.list.len = kept;
+        self.len = kept;
     }
 
     /// The entries, as (indices, squared distances, masses), in order.
     #[inline]
     pub fn entries(&self) -> (&[u32], &[f64], &[f64]) {
-        self.list.get()
+        (&self.idx[..self.len], &self.r2[..self.len], &self.m[..self.len])
     }
 
     /// Number of candidates kept.
     pub fn len(&self) -> usize {
-        self.list.len
+        self.len
     }
 
     /// Whether none is.
     pub fn is_empty(&self) -> bool {
-        self.list.len == 0
+        self.len == 0
     }
 
     /// The density sum at `h` over these candidates (see [`density_sum`]).
@@ -192,7 +179,7 @@ impl Near {
         let support2 = (K::SUPPORT * h) * (K::SUPPORT * h);
         let scale = Scale::new::<K>(h, d);
         let mut s = DensitySum::default();
-        let (_, r2s, ms) = self.list.get();
+        let (_, r2s, ms) = self.entries();
         for (&r2, &m) in r2s.iter().zip(ms) {
             if r2 >= support2 {
                 continue;
@@ -368,10 +355,11 @@ pub fn solve_near<K: Kernel>(
 
 /// Search radius of the first pass, in units of SUPPORT * h (h may grow by this much a step;
 /// a particle whose h grows more is solved again over a wider search). Stop 44 measured 1.25,
-/// 1.1 and 1.05 on sedov-3d at 32^3 to t = 0.05 (callgrind, 1 thread): 31.43, 29.90 and
-/// 29.25 G instructions, and not one particle needed the wider search at any of them (the
-/// solve's instructions the same to the last one); the density pass's candidates fall with
-/// the group's search radius and its lists with the cube of the margin.
+/// 1.1 and 1.05 on sedov-3d at 32^3 to t = 0.05 (callgrind, 1 thread, with stop 42's core
+/// lists still in): 31.43, 29.90 and 29.25 G instructions, and not one particle needed the
+/// wider search at any of them (the solve's instructions the same to the last one); the
+/// density pass's candidates fall with the group's search radius and its lists with the cube
+/// of the margin. At 1.05 the core was the whole list, and without it 28.77 G.
 pub const MARGIN: f64 = 1.05;
 /// Each retry widens the search by this factor.
 pub const WIDEN: f64 = 1.6;
